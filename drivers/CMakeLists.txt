@@ -1,0 +1,6 @@
+# drivers/: hardware-facing code and its simulated counterparts (camera model, recordings,
+# the scene simulator that stands in for the cell). Lowest layer: includes nothing of ours.
+file(GLOB_RECURSE DRIVERS_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(dartcatch_drivers STATIC ${DRIVERS_SOURCES})
+target_include_directories(dartcatch_drivers PUBLIC include PRIVATE src)
+target_link_libraries(dartcatch_drivers PUBLIC Eigen3::Eigen PRIVATE dartcatch_warnings)

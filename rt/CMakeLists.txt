@@ -1,0 +1,6 @@
+# rt/: the per-frame pipeline stages (detector, estimator, tracker). Hot-path rules apply:
+# no allocation, no exceptions, no blocking after construction.
+file(GLOB_RECURSE RT_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(dartcatch_rt STATIC ${RT_SOURCES})
+target_include_directories(dartcatch_rt PUBLIC include PRIVATE src)
+target_link_libraries(dartcatch_rt PUBLIC dartcatch_drivers Eigen3::Eigen PRIVATE dartcatch_warnings)

@@ -1,0 +1,83 @@
+#pragma once
+// Several trajectory hypotheses at once (the paper's multi-trajectory scheme): every
+// measurement is offered to every trajectory; each trajectory takes the nearest one inside its
+// gate; a measurement no trajectory takes starts a new one; a trajectory without measurements
+// for too long is dropped, so one false start never blocks a real dart. Fixed capacity,
+// allocation-free after construction.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "dartcatch/rt/estimator/ballistic_filter.hpp"
+#include "dartcatch/rt/estimator/hit_predictor.hpp"
+
+namespace dartcatch::rt {
+
+struct Measurement3d {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  std::int64_t t_ns = 0;  // when the position was true (mid-exposure)
+};
+
+struct TrackerConfig {
+  double accel_noise_q = 4.0;          // m²/s³, white acceleration noise density
+  double gate_chi2 = kGateChi2Dof3;
+  std::int64_t max_silence_ns = 60'000'000;  // drop a trajectory this long without a measurement
+  double init_speed_min = 2.0;         // m/s, plausible dart speeds for a two-point start
+  double init_speed_max = 20.0;
+  double min_approach_speed = 0.5;     // m/s toward the board for a hit prediction
+};
+
+inline constexpr std::size_t kMaxTrajectories = 16;
+inline constexpr std::size_t kMaxMeasurementsPerStep = 16;
+
+struct TrackPrediction {
+  int track_id = 0;
+  int measurements = 0;  // measurements the trajectory has used
+  HitPrediction hit;
+};
+
+struct TrajectoryView {
+  int id = 0;
+  int measurements = 0;
+  bool initialised = false;  // has position and velocity
+  State6 state = State6::Zero();
+  Cov6 covariance = Cov6::Zero();
+  std::int64_t last_update_ns = 0;
+};
+
+class TrajectoryManager {
+ public:
+  explicit TrajectoryManager(const TrackerConfig& config);
+
+  // All measurements of one time step (one trigger). Returns the hit predictions of the
+  // trajectories updated in this step; valid until the next call. Extra measurements beyond
+  // kMaxMeasurementsPerStep are ignored and counted.
+  std::span<const TrackPrediction> process(std::span<const Measurement3d> measurements);
+
+  std::size_t trajectory_count() const;
+  TrajectoryView trajectory(std::size_t index) const;
+  std::uint64_t measurements_ignored() const { return ignored_; }
+  std::uint64_t trajectories_started() const { return started_; }
+
+ private:
+  struct Trajectory {
+    int id = 0;
+    int measurements = 0;
+    bool initialised = false;
+    Measurement3d first{};       // the single point of a not-yet-initialised trajectory
+    BallisticFilter filter{};
+    std::int64_t last_update_ns = 0;
+  };
+
+  TrackerConfig config_;
+  std::array<Trajectory, kMaxTrajectories> trajectories_{};
+  std::size_t count_ = 0;
+  int next_id_ = 1;
+  std::array<TrackPrediction, kMaxTrajectories> predictions_{};
+  std::uint64_t ignored_ = 0;
+  std::uint64_t started_ = 0;
+};
+
+}  // namespace dartcatch::rt

@@ -1,0 +1,15 @@
+# One test executable per source file; the folder is the ctest label (what the test needs):
+#   unit/  pure logic, no files beyond a temp dir     sim/  runs the scene simulator
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+foreach(label unit sim)
+  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${label}/*_test.cpp)
+  foreach(src ${TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE support)
+    target_link_libraries(${name} PRIVATE dartcatch_tools GTest::gtest_main dartcatch_warnings)
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endforeach()
