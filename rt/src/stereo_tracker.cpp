@@ -17,12 +17,13 @@ Eigen::Matrix2d pixel_covariance(const Candidate& c) {
 }
 }  // namespace
 
-std::span<const TrackPrediction> StereoTracker::process(std::span<const CameraDetections> per_camera) {
+std::span<const TrackPrediction> StereoTracker::process(std::int64_t step_ns,
+                                                       std::span<const CameraDetections> per_camera) {
   ++stats_.steps;
   measurement_count_ = 0;
   if (per_camera.size() < 2 || cameras_.size() < 2 || !per_camera[0].usable || !per_camera[1].usable) {
     ++stats_.steps_without_pair;
-    return manager_.process({});
+    return manager_.process(step_ns, {});
   }
   const CameraDetections& a = per_camera[0];
   const CameraDetections& b = per_camera[1];
@@ -47,7 +48,7 @@ std::span<const TrackPrediction> StereoTracker::process(std::span<const CameraDe
     }
   }
   stats_.measurements += measurement_count_;
-  return manager_.process({measurements_.data(), measurement_count_});
+  return manager_.process(step_ns, {measurements_.data(), measurement_count_});
 }
 
 }  // namespace dartcatch::rt

@@ -43,7 +43,9 @@ class StereoTracker {
   // Approach 1 uses the first two cameras of the rig.
   StereoTracker(std::vector<CameraModel> cameras, const StereoConfig& config);
 
-  std::span<const TrackPrediction> process(std::span<const CameraDetections> per_camera);
+  // step_ns: the trigger time of this step.
+  std::span<const TrackPrediction> process(std::int64_t step_ns,
+                                           std::span<const CameraDetections> per_camera);
 
   const StereoStats& stats() const { return stats_; }
   const TrajectoryManager& trajectories() const { return manager_; }

@@ -27,6 +27,9 @@ struct TrackerConfig {
   double init_speed_min = 2.0;         // m/s, plausible dart speeds for a two-point start
   double init_speed_max = 20.0;
   double min_approach_speed = 0.5;     // m/s toward the board for a hit prediction
+  // Isotropic sigma (m) added to every measurement covariance: what triangulation does not
+  // know about (the tail's wobble about the flight path, calibration error).
+  double measurement_floor_m = 0.003;
 };
 
 inline constexpr std::size_t kMaxTrajectories = 16;
@@ -51,10 +54,12 @@ class TrajectoryManager {
  public:
   explicit TrajectoryManager(const TrackerConfig& config);
 
-  // All measurements of one time step (one trigger). Returns the hit predictions of the
-  // trajectories updated in this step; valid until the next call. Extra measurements beyond
+  // All measurements of one time step (one trigger at step_ns; measurements carry their own
+  // times). Ages out silent trajectories, then returns the hit predictions of the trajectories
+  // updated in this step; valid until the next call. Measurements beyond
   // kMaxMeasurementsPerStep are ignored and counted.
-  std::span<const TrackPrediction> process(std::span<const Measurement3d> measurements);
+  std::span<const TrackPrediction> process(std::int64_t step_ns,
+                                           std::span<const Measurement3d> measurements);
 
   std::size_t trajectory_count() const;
   TrajectoryView trajectory(std::size_t index) const;
