@@ -1,0 +1,33 @@
+#!/bin/sh
+# Installs every Debian 12 package that dartcatch's build, tests and tools need. Idempotent:
+# packages already present are not touched, and apt is only called when something is missing.
+set -eu
+
+PACKAGES="
+  g++ cmake ninja-build pkg-config
+  libeigen3-dev
+  libgtest-dev libgmock-dev
+"
+
+missing=""
+for p in $PACKAGES; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing="$missing $p"
+  fi
+done
+
+if [ -z "$missing" ]; then
+  echo "install-deps: all packages present"
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: missing packages:$missing; run as root (or: sudo $0)" >&2
+  exit 1
+fi
+
+echo "install-deps: installing$missing"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+# shellcheck disable=SC2086
+apt-get install -y -qq --no-install-recommends $missing

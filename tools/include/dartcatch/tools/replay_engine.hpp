@@ -1,0 +1,36 @@
+#pragma once
+// Offline replay: runs the pipeline stages (detector -> stereo tracker) over a recording, trigger
+// by trigger, exactly as the live pipeline would see the frames.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include "dartcatch/drivers/error.hpp"
+#include "dartcatch/rt/stereo_tracker.hpp"
+#include "dartcatch/tools/pipeline_config.hpp"
+#include "dartcatch/tools/predictions.hpp"
+
+namespace dartcatch::tools {
+
+struct ReplayCounts {
+  std::uint64_t triggers = 0;
+  std::uint64_t frames = 0;             // frame rows matched to a trigger
+  std::uint64_t frames_incomplete = 0;  // counted, not used as measurements
+  std::uint64_t frames_missing = 0;     // a row says missing, or no row for a trigger
+  std::uint64_t frames_without_trigger = 0;  // rows whose seq has no trigger: counted, not used
+  std::uint64_t detections = 0;         // candidates over all used frames
+  rt::StereoStats stereo{};
+};
+
+struct ReplayResult {
+  std::vector<PredictionRow> predictions;
+  ReplayCounts counts;
+};
+
+using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
+                                      const ReplayProgress& progress = {});
+
+}  // namespace dartcatch::tools

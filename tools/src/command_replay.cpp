@@ -1,0 +1,50 @@
+// dartcatch replay: run the pipeline over a recording and write its hit predictions.
+#include <cstdio>
+
+#include "cli_args.hpp"
+#include "dartcatch/tools/commands.hpp"
+#include "dartcatch/tools/replay_engine.hpp"
+#include "progress.hpp"
+
+namespace dartcatch::tools {
+
+void print_replay_counts(const ReplayCounts& c, std::size_t predictions) {
+  std::printf("replayed %llu triggers: %llu frames, %llu incomplete, %llu missing, %llu without trigger; "
+              "%llu candidates, %llu 3D measurements, %zu predictions\n",
+              static_cast<unsigned long long>(c.triggers), static_cast<unsigned long long>(c.frames),
+              static_cast<unsigned long long>(c.frames_incomplete), static_cast<unsigned long long>(c.frames_missing),
+              static_cast<unsigned long long>(c.frames_without_trigger), static_cast<unsigned long long>(c.detections),
+              static_cast<unsigned long long>(c.stereo.measurements), predictions);
+}
+
+int run_replay(Args args) {
+  std::string dir, predictions;
+  PipelineConfig config;
+  ArgParser parser("dartcatch replay", "Runs the detector and tracker over a recording, trigger by trigger, and writes\n"
+                                       "t_ns,track,x,y,cov_xx,cov_xy,cov_yy,t_impact_ns,n_meas per hit prediction.");
+  parser.positional("DIR", &dir, "recording folder");
+  parser.option("predictions", &predictions, "CSV file to write (required)");
+  parser.option("max-gap", &config.stereo.max_gap_m, "viewline gap above which a stereo pair is rejected, m");
+  parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3");
+  parser.option("measurement-floor", &config.stereo.tracker.measurement_floor_m,
+                "sigma added to every 3D measurement, m");
+  if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
+  if (predictions.empty()) {
+    std::fprintf(stderr, "dartcatch replay: --predictions FILE is required (see dartcatch replay --help)\n");
+    return 2;
+  }
+  Progress progress("replay: triggers");
+  auto result = replay_recording(dir, config, std::ref(progress));
+  if (!result) {
+    std::fprintf(stderr, "dartcatch replay: %s\n", result.error().message.c_str());
+    return 1;
+  }
+  if (auto w = write_predictions(predictions, result->predictions); !w) {
+    std::fprintf(stderr, "dartcatch replay: %s\n", w.error().message.c_str());
+    return 1;
+  }
+  print_replay_counts(result->counts, result->predictions.size());
+  return 0;
+}
+
+}  // namespace dartcatch::tools

@@ -1,0 +1,85 @@
+#include "dartcatch/tools/replay_engine.hpp"
+
+#include <map>
+
+#include "dartcatch/drivers/recording.hpp"
+#include "dartcatch/rt/detector/reference_detector.hpp"
+
+namespace dartcatch::tools {
+
+Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
+                                      const ReplayProgress& progress) {
+  auto recording = read_recording(dir);
+  if (!recording) return std::unexpected(recording.error());
+  const Recording& rec = *recording;
+  if (rec.cameras.size() < 2) return fail((dir / "recording.yaml").string() + ": replay needs at least two cameras");
+
+  std::vector<CameraModel> models;
+  int max_w = 0, max_h = 0;
+  for (const RecordingCamera& cam : rec.cameras) {
+    models.emplace_back(cam.calibration);
+    max_w = std::max(max_w, cam.calibration.image_width);
+    max_h = std::max(max_h, cam.calibration.image_height);
+  }
+  rt::StereoTracker tracker(models, config.stereo);
+  std::vector<rt::ReferenceDetector> detectors;
+  for (std::size_t c = 0; c < rec.cameras.size(); ++c) detectors.emplace_back(config.detector, max_w, max_h);
+
+  ReplayResult result;
+  ReplayCounts& counts = result.counts;
+  // Frames by trigger sequence, per camera.
+  std::vector<std::map<std::int64_t, const FrameRow*>> by_seq(rec.cameras.size());
+  std::map<std::int64_t, bool> trigger_seqs;
+  for (const TriggerRow& t : rec.triggers) trigger_seqs[t.seq] = true;
+  for (std::size_t c = 0; c < rec.cameras.size(); ++c) {
+    for (const FrameRow& f : rec.cameras[c].frames) {
+      if (!trigger_seqs.contains(f.seq)) {
+        ++counts.frames_without_trigger;
+        continue;
+      }
+      by_seq[c][f.seq] = &f;
+    }
+  }
+
+  std::vector<std::vector<rt::Candidate>> candidates(rec.cameras.size());
+  std::vector<rt::CameraDetections> per_camera(rec.cameras.size());
+  std::size_t done = 0;
+  for (const TriggerRow& trigger : rec.triggers) {
+    ++counts.triggers;
+    for (std::size_t c = 0; c < rec.cameras.size(); ++c) {
+      per_camera[c] = {};
+      candidates[c].clear();
+      const auto it = by_seq[c].find(trigger.seq);
+      if (it == by_seq[c].end()) {
+        ++counts.frames_missing;
+        continue;
+      }
+      const FrameRow& row = *it->second;
+      ++counts.frames;
+      if (row.status == FrameStatus::missing) {
+        ++counts.frames_missing;
+        continue;
+      }
+      if (row.status == FrameStatus::incomplete) {
+        ++counts.frames_incomplete;
+        continue;
+      }
+      auto image = load_frame(dir, rec.cameras[c], row);
+      if (!image) return std::unexpected(image.error());
+      const auto found = detectors[c].detect(image->view());
+      candidates[c].assign(found.begin(), found.end());
+      counts.detections += found.size();
+      per_camera[c] = {candidates[c], row.t_ns + rec.exposure_ns / 2, true};
+    }
+    for (const rt::TrackPrediction& p : tracker.process(trigger.t_ns, per_camera)) {
+      result.predictions.push_back({trigger.t_ns, p.track_id, p.hit.xy.x(), p.hit.xy.y(), p.hit.covariance(0, 0),
+                                    p.hit.covariance(0, 1), p.hit.covariance(1, 1), p.hit.t_impact_ns, p.measurements});
+    }
+    ++done;
+    if (progress) progress(done, rec.triggers.size());
+  }
+  counts.stereo = tracker.stats();
+  return result;
+}
+
+}  // namespace dartcatch::tools
