@@ -35,10 +35,42 @@ class ReferenceDetector {
   int plane_width() const { return plane_w_; }
   int plane_height() const { return plane_h_; }
 
+  // Fixed capacities (docs/detector.md): leaves of the rectangle search (and so groups), and the
+  // explicit split stack (the split depth is logarithmic; 256 is never reached in practice).
+  static constexpr int kMaxLeaves = 1024;
+  static constexpr int kMaxStack = 256;
+
+  // Integral image of filtered_mask() of the last detect(), (width) x (height) entries,
+  // row-major with stride plane_width() + 1: entry (x, y) counts filtered pixels in [0,x) x [0,y).
+  std::span<const std::int32_t> integral_image() const {
+    return {integral_.data(), plane_w_ == 0 ? 0 : static_cast<std::size_t>(plane_w_ + 1) * (plane_h_ + 1)};
+  }
+
  private:
+  // Half-open plane rectangle [x0,x1) x [y0,y1).
+  struct Rect { int x0, y0, x1, y1; };
+  // A group's candidate before ordering; the mean tie index and the region drive suppression.
+  struct Scored {
+    Candidate candidate;
+    double mean_i, mean_j;
+    Rect region;
+  };
+
   std::size_t plane_size() const { return static_cast<std::size_t>(plane_w_) * plane_h_; }
 
+  void classify(const BayerView& image);
+  void filter_3x3();
+  void build_integral();
+  int count(const Rect& r) const;
+  void split_into_leaves();
+  int group_leaves();
+  bool score_region(const Rect& region, int offset_x, int offset_y, Scored& out) const;
+  void order_candidates(int scored_count);
+
   DetectorConfig config_;
+  int leaf_size_ = 16;    // config values made safe once (docs/detector.md, "Configuration")
+  int min_pixels_ = 1;
+  int max_candidates_ = 0;
   int max_width_, max_height_;
   int plane_w_ = 0, plane_h_ = 0;
   std::vector<std::uint8_t> mask_;
@@ -47,11 +79,13 @@ class ReferenceDetector {
   std::vector<Candidate> candidates_;
   std::size_t candidate_count_ = 0;
   DetectorStats stats_{};
-  // Scratch for the rectangle search and grouping (fixed capacity).
-  struct Rect { int x0, y0, x1, y1; };
+  // Scratch for the rectangle search, grouping and ordering (fixed capacity).
   std::vector<Rect> stack_;
   std::vector<Rect> leaves_;
-  std::vector<int> group_;
+  int leaf_count_ = 0;
+  std::vector<int> group_;       // union-find parent per leaf
+  std::vector<Rect> group_box_;  // bounding box per group
+  std::vector<Scored> scored_;   // one per group, sorted in place
 };
 
 }  // namespace dartcatch::rt
