@@ -7,6 +7,19 @@
 
 namespace dartcatch::rt {
 
+ReferenceDetector::Rect ReferenceDetector::tight_box(const Rect& r) const {
+  // The bounding box of the filtered pixels in r (r holds at least one). Leaves are cut from
+  // the plane without regard to the blobs, so a raw leaf can carry up to leaf_size - 1 empty
+  // columns; grouping raw leaves would merge blobs ~2*leaf_size apart and put the tie centroid
+  // between them.
+  Rect t = r;
+  while (count(Rect{t.x0, t.y0, t.x0 + 1, t.y1}) == 0) ++t.x0;
+  while (count(Rect{t.x1 - 1, t.y0, t.x1, t.y1}) == 0) --t.x1;
+  while (count(Rect{t.x0, t.y0, t.x1, t.y0 + 1}) == 0) ++t.y0;
+  while (count(Rect{t.x0, t.y1 - 1, t.x1, t.y1}) == 0) --t.y1;
+  return t;
+}
+
 void ReferenceDetector::split_into_leaves() {
   int top = 0;
   stack_[top++] = Rect{0, 0, plane_w_, plane_h_};
@@ -18,7 +31,7 @@ void ReferenceDetector::split_into_leaves() {
     const int h = r.y1 - r.y0;
     if (w <= leaf_size_ && h <= leaf_size_) {
       if (leaf_count_ < kMaxLeaves) {
-        leaves_[leaf_count_++] = r;
+        leaves_[leaf_count_++] = tight_box(r);
       } else {
         stats_.truncated = true;
       }

@@ -62,6 +62,7 @@ class ReferenceDetector {
   void filter_3x3();
   void build_integral();
   int count(const Rect& r) const;
+  Rect tight_box(const Rect& r) const;
   void split_into_leaves();
   int group_leaves();
   bool score_region(const Rect& region, int offset_x, int offset_y, Scored& out) const;

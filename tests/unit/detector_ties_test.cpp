@@ -1,0 +1,97 @@
+// Hand-made filtered patterns whose best 5x5 boxes and ties are known exactly. Dart blue on
+// white, no noise: a 2x2 window with any white pixel has a channel at 510 (value too high) or
+// a green-dominated hue, so the dart mask is exactly the windows wholly inside the blue.
+#include <gtest/gtest.h>
+
+#include "dartcatch/rt/detector/reference_detector.hpp"
+#include "detector_scene.hpp"
+
+namespace dartcatch::rt {
+namespace {
+
+constexpr int kOffsetX = 10, kOffsetY = 20;  // the window's place on the sensor
+
+BayerImage scene(const test::RgbImage& img) { return test::mosaic(img, kOffsetX, kOffsetY); }
+
+TEST(DetectorTies, RectangleTiesGiveTheirCentroidAndSpread) {
+  // Blue mosaic columns [a, a+10), rows [b, b+9): mask windows [a, a+8] x [b, b+7], which the
+  // 7-of-9 filter peels to 7 x 6 pixels [a+1, a+7] x [b+1, b+6]. Full 5x5 boxes are centred on
+  // i in {a+3, a+4, a+5}, j in {b+3, b+4}: six ties.
+  const int a = 21, b = 30;
+  test::RgbImage img(64, 64, test::kWhite);
+  img.fill_rect(a, b, a + 10, b + 9, test::kDartBlue);
+  ReferenceDetector detector({}, 64, 64);
+  const auto found = detector.detect(scene(img).view());
+  EXPECT_EQ(detector.stats().dart_pixels, 9 * 8);
+  EXPECT_EQ(detector.stats().filtered_pixels, 7 * 6);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].score, 25);
+  EXPECT_EQ(found[0].pixels, 42);
+  EXPECT_EQ(found[0].x, a + 4 + 0.5 + kOffsetX);  // the mosaic rectangle's centre, a + 4.5
+  EXPECT_EQ(found[0].y, b + 3.5 + 0.5 + kOffsetY);
+  EXPECT_DOUBLE_EQ(found[0].cov_xx, 24.0 / 36.0 + 0.25);  // var{-1,0,1} = 2/3
+  EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.0);
+  EXPECT_DOUBLE_EQ(found[0].cov_yy, 0.25 + 0.25);  // var{0,1} = 1/4
+}
+
+TEST(DetectorTies, DiagonalTiesGiveCorrelatedSpread) {
+  // With min_neighbours = 1 the filter keeps every dart pixel. Blue mosaic squares
+  // [p, p+6)^2 and [p+1, p+7)^2 give the mask [p, p+4]^2 u [p+1, p+5]^2 (34 pixels): only the
+  // boxes centred on (p+2, p+2) and (p+3, p+3) are full.
+  const int p = 25;
+  test::RgbImage img(64, 64, test::kWhite);
+  img.fill_rect(p, p, p + 6, p + 6, test::kDartBlue);
+  img.fill_rect(p + 1, p + 1, p + 7, p + 7, test::kDartBlue);
+  DetectorConfig config;
+  config.min_neighbours = 1;
+  ReferenceDetector detector(config, 64, 64);
+  const auto found = detector.detect(scene(img).view());
+  EXPECT_EQ(detector.stats().filtered_pixels, 34);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].score, 25);
+  EXPECT_EQ(found[0].pixels, 34);
+  EXPECT_EQ(found[0].x, p + 2.5 + 0.5 + kOffsetX);
+  EXPECT_EQ(found[0].y, p + 2.5 + 0.5 + kOffsetY);
+  EXPECT_DOUBLE_EQ(found[0].cov_xx, 0.5);
+  EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.25);
+  EXPECT_DOUBLE_EQ(found[0].cov_yy, 0.5);
+}
+
+TEST(DetectorTies, SmallBlobTiesWhereverTheBoxCoversIt) {
+  // A 3x3 filtered blob (blue mosaic 4x4, min_neighbours 1): every box centred within one
+  // pixel of its centre holds all 9, so nine ties with their centroid on the blob centre.
+  const int q = 40, r = 17;
+  test::RgbImage img(64, 64, test::kWhite);
+  img.fill_rect(q, r, q + 4, r + 4, test::kDartBlue);
+  DetectorConfig config;
+  config.min_neighbours = 1;
+  config.base_sigma_px = 0.0;
+  ReferenceDetector detector(config, 64, 64);
+  const auto found = detector.detect(scene(img).view());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].score, 9);
+  EXPECT_EQ(found[0].pixels, 9);
+  EXPECT_EQ(found[0].x, q + 1 + 0.5 + kOffsetX);
+  EXPECT_EQ(found[0].y, r + 1 + 0.5 + kOffsetY);
+  EXPECT_DOUBLE_EQ(found[0].cov_xx, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.0);
+  EXPECT_DOUBLE_EQ(found[0].cov_yy, 2.0 / 3.0);
+}
+
+TEST(DetectorTies, TooFewPixelsMakeNoCandidate) {
+  // A 2x2 filtered blob holds 4 < min_pixels = 6 filtered pixels.
+  test::RgbImage img(64, 64, test::kWhite);
+  img.fill_rect(30, 30, 33, 33, test::kDartBlue);
+  DetectorConfig config;
+  config.min_neighbours = 1;
+  ReferenceDetector detector(config, 64, 64);
+  EXPECT_TRUE(detector.detect(scene(img).view()).empty());
+  EXPECT_EQ(detector.stats().filtered_pixels, 4);
+  EXPECT_EQ(detector.stats().regions, 0);
+  config.min_pixels = 4;
+  ReferenceDetector lenient(config, 64, 64);
+  EXPECT_EQ(lenient.detect(scene(img).view()).size(), 1u);
+}
+
+}  // namespace
+}  // namespace dartcatch::rt
