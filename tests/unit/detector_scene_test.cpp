@@ -121,5 +121,44 @@ TEST(DetectorScene, EdgeFalseColourDoesNotSurviveTheFilter) {
   EXPECT_EQ(found.size(), 0u);
 }
 
+TEST(DetectorScene, NearbyBlobsStaySeparate) {
+  // A 12 px gap is less than a leaf: grouping must look at the pixels, not the raw leaves, or
+  // the two tie sets merge and the centroid lands in the gap.
+  RgbImage img = textured_background(160, 100, 23);
+  img.fill_disc(60, 50, 7.0, test::kDartBlue);
+  img.fill_disc(86, 53, 7.0, test::kDartBlue);
+  test::add_noise(img, 6, 29);
+  ReferenceDetector detector({}, 160, 100);
+  const auto found = detector.detect(test::mosaic(img).view());
+  ASSERT_EQ(found.size(), 2u);
+  const bool left_first = found[0].x < found[1].x;
+  const Candidate& left = found[left_first ? 0 : 1];
+  const Candidate& right = found[left_first ? 1 : 0];
+  EXPECT_NEAR(left.x, 60, 0.5);
+  EXPECT_NEAR(left.y, 50, 0.5);
+  EXPECT_NEAR(right.x, 86, 0.5);
+  EXPECT_NEAR(right.y, 53, 0.5);
+}
+
+TEST(DetectorScene, SplitTerminatesForEveryLeafSize) {
+  // Plane sides of leaf_size + 1 (even leaf_size) once made a child equal to its parent.
+  RgbImage img(18, 18, test::kWhite);
+  img.fill_rect(5, 6, 14, 15, test::kDartBlue);  // filtered 6x6 at [6,11] x [7,12]
+  const BayerImage bayer = test::mosaic(img);
+  for (int leaf : {-3, 0, 1, 2, 3, 4, 5, 6, 7, 8, 15, 16, 17, 32}) {
+    DetectorConfig config;
+    config.leaf_size = leaf;
+    ReferenceDetector detector(config, 18, 18);
+    const auto found = detector.detect(bayer.view());
+    EXPECT_FALSE(detector.stats().truncated);
+    // Leaves of 2x2 can never hold min_pixels = 6, and 3x3 ones (no overlap: leaf_size/4 = 0)
+    // rarely fall wholly inside the blob; terminating is all that is asked of them.
+    if (leaf < 4) continue;
+    ASSERT_EQ(found.size(), 1u) << "leaf_size " << leaf;
+    EXPECT_EQ(found[0].x, 9.0) << "leaf_size " << leaf;
+    EXPECT_EQ(found[0].y, 10.0) << "leaf_size " << leaf;
+  }
+}
+
 }  // namespace
 }  // namespace dartcatch::rt

@@ -69,7 +69,7 @@ class ReferenceDetector {
   void order_candidates(int scored_count);
 
   DetectorConfig config_;
-  int leaf_size_ = 16;    // config values made safe once (docs/detector.md, "Configuration")
+  int leaf_size_ = 16;    // config values made safe once (docs/detector.md, "Defaults")
   int min_pixels_ = 1;
   int max_candidates_ = 0;
   int max_width_, max_height_;
