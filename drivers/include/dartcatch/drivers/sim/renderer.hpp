@@ -17,12 +17,18 @@ struct Window {
 
 class Renderer {
  public:
+  // Distractors (config.distractors) are kept away from the image paths of the throws; this
+  // form uses the scene's own throws, generate_throws(config, geometry).
   Renderer(const SceneConfig& config, const DartGeometry& geometry,
            std::vector<CameraCalibration> cameras);
+  // The same with the throws the distractors must avoid given explicitly.
+  Renderer(const SceneConfig& config, const DartGeometry& geometry,
+           std::vector<CameraCalibration> cameras, const std::vector<Throw>& avoid_throws);
 
   // Renders camera `camera`'s exposure [t0, t0 + exposure) of frame `seq`, only `window`
   // (partial readout: only those pixels are produced). Throws whose flight overlaps the
-  // exposure are drawn.
+  // exposure are drawn. A sensor pixel's value is the same bit for bit whatever window it is
+  // rendered in. Parts of the window off the sensor are 0.
   BayerImage render(int camera, std::int64_t seq, std::int64_t exposure_start_ns,
                     std::int64_t exposure_ns, const Window& window,
                     const std::vector<Throw>& throws) const;
@@ -32,11 +38,20 @@ class Renderer {
   // Renders without noise and background (black), for tests of geometry.
   void set_clean(bool clean) { clean_ = clean; }
 
+  int camera_count() const { return static_cast<int>(cameras_.size()); }
+  const CameraModel& camera(int index) const { return cameras_[static_cast<std::size_t>(index)]; }
+  // The static scene of a camera, interleaved RGB at full sensor size (what a dart-free,
+  // noise-free frame shows before the mosaic).
+  const std::vector<std::uint8_t>& background_rgb(int camera) const {
+    return backgrounds_[static_cast<std::size_t>(camera)];
+  }
+
  private:
   SceneConfig config_;
   DartGeometry geometry_;
   std::vector<CameraModel> cameras_;
   std::vector<std::vector<std::uint8_t>> backgrounds_;  // RGB per camera, full sensor
+  std::vector<std::vector<std::uint8_t>> mosaics_;      // the backgrounds, mosaiced (RGGB)
   bool clean_ = false;
 };
 
