@@ -45,9 +45,7 @@ Result<int> header_number(const std::string& bytes, std::size_t& pos, const std:
   return value;
 }
 
-}  // namespace
-
-Result<BayerImage> read_pgm(const std::filesystem::path& file) {
+Result<BayerImage> read_pgm_unguarded(const std::filesystem::path& file) {
   auto read = recording_detail::read_file(file);
   if (!read) return std::unexpected(read.error());
   const std::string& bytes = *read;
@@ -84,7 +82,7 @@ Result<BayerImage> read_pgm(const std::filesystem::path& file) {
   return image;
 }
 
-Result<void> write_pgm(const std::filesystem::path& file, const BayerImage& image) {
+Result<void> write_pgm_unguarded(const std::filesystem::path& file, const BayerImage& image) {
   if (image.width <= 0 || image.height <= 0 || image.width > kMaxPgmSide || image.height > kMaxPgmSide) {
     return fail(at(file, 0, "cannot write an image of size " + std::to_string(image.width) + "x" +
                                 std::to_string(image.height)));
@@ -97,6 +95,24 @@ Result<void> write_pgm(const std::filesystem::path& file, const BayerImage& imag
   std::string bytes = "P5\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
   bytes.append(reinterpret_cast<const char*>(image.pixels.data()), count);
   return recording_detail::write_file(file, bytes);
+}
+
+}  // namespace
+
+Result<BayerImage> read_pgm(const std::filesystem::path& file) {
+  try {
+    return read_pgm_unguarded(file);
+  } catch (const std::exception& e) {
+    return fail(at(file, 0, std::string("unexpected failure: ") + e.what()));
+  }
+}
+
+Result<void> write_pgm(const std::filesystem::path& file, const BayerImage& image) {
+  try {
+    return write_pgm_unguarded(file, image);
+  } catch (const std::exception& e) {
+    return fail(at(file, 0, std::string("unexpected failure: ") + e.what()));
+  }
 }
 
 }  // namespace dartcatch

@@ -135,8 +135,7 @@ Result<std::vector<FrameRow>> read_frames(const fs::path& dir, const std::string
 
 Result<std::vector<TruthRow>> read_truth(const fs::path& file) {
   std::vector<TruthRow> rows;
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return rows;  // optional file
+  if (file_absent(file)) return rows;  // optional file
   auto table = read_csv(file, truth_header());
   if (!table) return std::unexpected(table.error());
   SeqOrder order;
@@ -162,8 +161,7 @@ Result<std::vector<TruthRow>> read_truth(const fs::path& file) {
 
 Result<std::vector<ImpactRow>> read_impacts(const fs::path& file) {
   std::vector<ImpactRow> rows;
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return rows;  // optional file
+  if (file_absent(file)) return rows;  // optional file
   auto table = read_csv(file, impacts_header());
   if (!table) return std::unexpected(table.error());
   for (const CsvRow& row : table->rows) {

@@ -18,6 +18,11 @@ std::string at(const std::filesystem::path& file, int line, std::string_view wha
   return message;
 }
 
+bool file_absent(const std::filesystem::path& file) {
+  std::error_code ec;
+  return std::filesystem::status(file, ec).type() == std::filesystem::file_type::not_found;
+}
+
 bool regular_file_exists(const std::filesystem::path& file) {
   std::error_code ec;
   return std::filesystem::is_regular_file(file, ec);
@@ -26,7 +31,8 @@ bool regular_file_exists(const std::filesystem::path& file) {
 Result<std::string> read_file(const std::filesystem::path& file) {
   std::error_code ec;
   const auto status = std::filesystem::status(file, ec);
-  if (!std::filesystem::exists(status)) return fail(at(file, 0, "file not found"));
+  if (status.type() == std::filesystem::file_type::not_found) return fail(at(file, 0, "file not found"));
+  if (ec) return fail(at(file, 0, "cannot access: " + ec.message()));
   if (!std::filesystem::is_regular_file(status)) return fail(at(file, 0, "not a regular file"));
   std::FILE* f = std::fopen(file.c_str(), "rb");
   if (f == nullptr) return fail(at(file, 0, "cannot open for reading"));

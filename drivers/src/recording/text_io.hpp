@@ -14,6 +14,8 @@ namespace dartcatch::recording_detail {
 // "path:LINE: what" (or "path: what" when line is 0): the one message format of the module.
 std::string at(const std::filesystem::path& file, int line, std::string_view what);
 
+// True only when the file is known not to exist (an unreadable directory is not "absent").
+bool file_absent(const std::filesystem::path& file);
 bool regular_file_exists(const std::filesystem::path& file);
 // Whole file as bytes; distinguishes "not found" from other failures.
 Result<std::string> read_file(const std::filesystem::path& file);
