@@ -76,6 +76,19 @@ class TrajectoryManager {
     std::int64_t last_update_ns = 0;
   };
 
+  // One step's bookkeeping per slot: the index of the measurement the slot took, or -1.
+  using Taken = std::array<int, kMaxTrajectories>;
+
+  void age_out(std::int64_t step_ns);
+  int nearest_in_gate(const BallisticFilter& filter, std::span<const Measurement3d> measurements) const;
+  int nearest_second_point(const Trajectory& tentative, std::span<const Measurement3d> measurements,
+                           std::span<const bool> offered) const;
+  void initialise(Trajectory& tentative, const Measurement3d& second) const;
+  // Slot for a new trajectory: a free one, else the oldest not touched in this step
+  // (tentative ones first); kMaxTrajectories when there is none.
+  std::size_t slot_for_new(std::int64_t step_ns);
+  void compact(const std::array<bool, kMaxTrajectories>& drop);
+
   TrackerConfig config_;
   std::array<Trajectory, kMaxTrajectories> trajectories_{};
   std::size_t count_ = 0;
