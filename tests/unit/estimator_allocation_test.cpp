@@ -1,0 +1,94 @@
+// process() runs in the per-frame loop: after construction it must never touch the heap.
+// The global allocation functions are replaced in this executable to count every allocation.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "dartcatch/rt/estimator/trajectory_manager.hpp"
+#include "dartcatch/rt/estimator/triangulation.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+
+void* counted_allocation(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t size) { return counted_allocation(size); }
+void* operator new[](std::size_t size) { return counted_allocation(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept { return std::malloc(size == 0 ? 1 : size); }
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept { return std::malloc(size == 0 ? 1 : size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace dartcatch::rt {
+namespace {
+
+constexpr std::int64_t kStepNs = 20'000'000;
+
+TEST(EstimatorAllocation, CountingWorks) {
+  const long before = g_allocations.load();
+  auto* v = new std::vector<int>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);  // guards the test below against a dead counter
+}
+
+TEST(EstimatorAllocation, ProcessAllocatesNothing) {
+  TrackerConfig config;
+  config.max_silence_ns = 1'000'000'000;  // keep many trajectories alive: all paths busy
+  TrajectoryManager manager(config);
+  // Prepared before counting: three darts, static clutter, and more points than the cap.
+  std::vector<std::vector<Measurement3d>> steps;
+  for (int k = 0; k < 30; ++k) {
+    const double t = 0.02 * k;
+    const std::int64_t t_ns = k * kStepNs;
+    std::vector<Measurement3d> ms;
+    for (int dart = 0; dart < 3; ++dart) {
+      const double x = -0.6 + 0.6 * dart;
+      ms.push_back({{x - 0.2 * t, 0.1 + 1.2 * t - 0.5 * kGravity * t * t, 2.5 - 6.0 * t},
+                    1e-5 * Eigen::Matrix3d::Identity(), t_ns});
+    }
+    for (int c = 0; c < (k % 5 == 0 ? 20 : 3); ++c) {
+      ms.push_back({{-1.0 + 0.1 * c, 1.0 + 0.03 * k, 1.5 + 0.05 * (k % 3)}, 1e-5 * Eigen::Matrix3d::Identity(), t_ns});
+    }
+    steps.push_back(ms);
+  }
+  long predictions = 0;
+  const long before = g_allocations.load();
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    predictions += static_cast<long>(manager.process(static_cast<std::int64_t>(k) * kStepNs, steps[k]).size());
+  }
+  const long allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(predictions, 0);
+  EXPECT_GT(manager.measurements_ignored(), 0u);
+  EXPECT_GT(manager.trajectories_started(), kMaxTrajectories);  // the overflow path ran too
+}
+
+TEST(EstimatorAllocation, TriangulateAllocatesNothing) {
+  CameraCalibration c;
+  c.image_width = 656;
+  c.image_height = 490;
+  c.camera_matrix << 700.0, 0.0, 328.0, 0.0, 700.0, 245.0, 0.0, 0.0, 1.0;
+  c.distortion = {-0.2, 0.0, 0.0, 0.0, 0.0};
+  c.translation = Eigen::Vector3d(0.45, 0.0, 0.0);
+  const CameraModel a(c);
+  c.translation = Eigen::Vector3d(-0.45, 0.0, 0.0);
+  const CameraModel b(c);
+  const long before = g_allocations.load();
+  const auto t = triangulate(a, {400.0, 250.0}, Eigen::Matrix2d::Identity(), b, {250.0, 250.0},
+                             Eigen::Matrix2d::Identity());
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(t.has_value());
+}
+
+}  // namespace
+}  // namespace dartcatch::rt
