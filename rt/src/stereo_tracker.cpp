@@ -29,8 +29,12 @@ std::span<const TrackPrediction> StereoTracker::process(std::int64_t step_ns,
   const CameraDetections& b = per_camera[1];
   // Both exposures are nearly simultaneous (one trigger); the measurement is true at their mean.
   const std::int64_t t_ns = a.mid_exposure_ns + (b.mid_exposure_ns - a.mid_exposure_ns) / 2;
+  for (const Candidate& c : a.candidates) stats_.candidates_clipped += c.clipped ? 1 : 0;
+  for (const Candidate& c : b.candidates) stats_.candidates_clipped += c.clipped ? 1 : 0;
   for (const Candidate& ca : a.candidates) {
+    if (ca.clipped) continue;
     for (const Candidate& cb : b.candidates) {
+      if (cb.clipped) continue;
       ++stats_.pairs_tried;
       const auto tri = triangulate(cameras_[0], {ca.x, ca.y}, pixel_covariance(ca), cameras_[1],
                                    {cb.x, cb.y}, pixel_covariance(cb));

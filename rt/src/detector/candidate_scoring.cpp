@@ -64,6 +64,7 @@ bool ReferenceDetector::score_region(const Rect& region, int offset_x, int offse
   c.cov_xx = spread(n, sii, si, si) + base;
   c.cov_xy = spread(n, sij, si, sj);
   c.cov_yy = spread(n, sjj, sj, sj) + base;
+  c.clipped = region.x0 <= 1 || region.y0 <= 1 || region.x1 >= plane_w_ - 1 || region.y1 >= plane_h_ - 1;
   return true;
 }
 

@@ -32,6 +32,7 @@ struct CameraDetections {
 struct StereoStats {
   std::uint64_t steps = 0;
   std::uint64_t steps_without_pair = 0;  // a camera's frame was unusable
+  std::uint64_t candidates_clipped = 0;  // cut by the window's edge: not triangulated
   std::uint64_t pairs_tried = 0;
   std::uint64_t pairs_rejected_gap = 0;
   std::uint64_t pairs_rejected_volume = 0;

@@ -12,6 +12,10 @@ struct Candidate {
   double cov_xx = 0.0;  // position covariance, px²
   double cov_xy = 0.0;
   double cov_yy = 0.0;
+  // The region reaches the edge of the processed window (the 3x3 filter keeps nothing on the
+  // outermost plane row/column, so "reaches" means within one pixel of it): the blob may be
+  // cut by the window, and its centre is then biased toward the inside.
+  bool clipped = false;
 
   friend bool operator==(const Candidate&, const Candidate&) = default;
 };
