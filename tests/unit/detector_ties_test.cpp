@@ -29,9 +29,10 @@ TEST(DetectorTies, RectangleTiesGiveTheirCentroidAndSpread) {
   EXPECT_EQ(found[0].pixels, 42);
   EXPECT_EQ(found[0].x, a + 4 + 0.5 + kOffsetX);  // the mosaic rectangle's centre, a + 4.5
   EXPECT_EQ(found[0].y, b + 3.5 + 0.5 + kOffsetY);
-  EXPECT_DOUBLE_EQ(found[0].cov_xx, 24.0 / 36.0 + 0.25);  // var{-1,0,1} = 2/3
+  // Centroid variance = spread / n with n = 6 ties, plus base_sigma_px² = 0.25.
+  EXPECT_DOUBLE_EQ(found[0].cov_xx, 24.0 / 36.0 / 6.0 + 0.25);  // var{-1,0,1} = 2/3
   EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.0);
-  EXPECT_DOUBLE_EQ(found[0].cov_yy, 0.25 + 0.25);  // var{0,1} = 1/4
+  EXPECT_DOUBLE_EQ(found[0].cov_yy, 0.25 / 6.0 + 0.25);  // var{0,1} = 1/4
 }
 
 TEST(DetectorTies, DiagonalTiesGiveCorrelatedSpread) {
@@ -52,9 +53,10 @@ TEST(DetectorTies, DiagonalTiesGiveCorrelatedSpread) {
   EXPECT_EQ(found[0].pixels, 34);
   EXPECT_EQ(found[0].x, p + 2.5 + 0.5 + kOffsetX);
   EXPECT_EQ(found[0].y, p + 2.5 + 0.5 + kOffsetY);
-  EXPECT_DOUBLE_EQ(found[0].cov_xx, 0.5);
-  EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.25);
-  EXPECT_DOUBLE_EQ(found[0].cov_yy, 0.5);
+  // Two ties: spread 0.25 in x, y and xy, divided by n = 2, plus 0.25.
+  EXPECT_DOUBLE_EQ(found[0].cov_xx, 0.125 + 0.25);
+  EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.125);
+  EXPECT_DOUBLE_EQ(found[0].cov_yy, 0.125 + 0.25);
 }
 
 TEST(DetectorTies, SmallBlobTiesWhereverTheBoxCoversIt) {
@@ -73,9 +75,9 @@ TEST(DetectorTies, SmallBlobTiesWhereverTheBoxCoversIt) {
   EXPECT_EQ(found[0].pixels, 9);
   EXPECT_EQ(found[0].x, q + 1 + 0.5 + kOffsetX);
   EXPECT_EQ(found[0].y, r + 1 + 0.5 + kOffsetY);
-  EXPECT_DOUBLE_EQ(found[0].cov_xx, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(found[0].cov_xx, 2.0 / 3.0 / 9.0);
   EXPECT_DOUBLE_EQ(found[0].cov_xy, 0.0);
-  EXPECT_DOUBLE_EQ(found[0].cov_yy, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(found[0].cov_yy, 2.0 / 3.0 / 9.0);
 }
 
 TEST(DetectorTies, TooFewPixelsMakeNoCandidate) {

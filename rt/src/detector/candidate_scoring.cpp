@@ -13,9 +13,11 @@ namespace {
 // frame); 128 bits keep it exact for any sensor, and the conversion to double rounds to nearest.
 __extension__ using Wide = __int128;
 
-double spread(std::int64_t n, std::int64_t sum_ab, std::int64_t sum_a, std::int64_t sum_b) {
+// Variance of the tie centroid: the ties' spread divided by their number (docs/detector.md).
+double centroid_variance(std::int64_t n, std::int64_t sum_ab, std::int64_t sum_a, std::int64_t sum_b) {
   const Wide numerator = static_cast<Wide>(n) * sum_ab - static_cast<Wide>(sum_a) * sum_b;
-  return static_cast<double>(numerator) / static_cast<double>(n * n);
+  const double nd = static_cast<double>(n);
+  return static_cast<double>(numerator) / (nd * nd * nd);
 }
 
 // Score desc, pixels desc, y asc, x asc.
@@ -61,9 +63,9 @@ bool ReferenceDetector::score_region(const Rect& region, int offset_x, int offse
   c.y = out.mean_j + 0.5 + static_cast<double>(offset_y);
   c.score = best;
   c.pixels = count(region);
-  c.cov_xx = spread(n, sii, si, si) + base;
-  c.cov_xy = spread(n, sij, si, sj);
-  c.cov_yy = spread(n, sjj, sj, sj) + base;
+  c.cov_xx = centroid_variance(n, sii, si, si) + base;
+  c.cov_xy = centroid_variance(n, sij, si, sj);
+  c.cov_yy = centroid_variance(n, sjj, sj, sj) + base;
   c.clipped = region.x0 <= 1 || region.y0 <= 1 || region.x1 >= plane_w_ - 1 || region.y1 >= plane_h_ - 1;
   return true;
 }

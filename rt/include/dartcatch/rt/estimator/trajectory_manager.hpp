@@ -21,7 +21,7 @@ struct Measurement3d {
 };
 
 struct TrackerConfig {
-  double accel_noise_q = 4.0;          // m²/s³, white acceleration noise density
+  double accel_noise_q = 0.03;         // m²/s³, white acceleration noise density (tuned: docs/estimator.md)
   double gate_chi2 = kGateChi2Dof3;
   std::int64_t max_silence_ns = 60'000'000;  // drop a trajectory this long without a measurement
   double init_speed_min = 2.0;         // m/s, plausible dart speeds for a two-point start
@@ -29,7 +29,7 @@ struct TrackerConfig {
   double min_approach_speed = 0.5;     // m/s toward the board for a hit prediction
   // Isotropic sigma (m) added to every measurement covariance: what triangulation does not
   // know about (the tail's wobble about the flight path, calibration error).
-  double measurement_floor_m = 0.003;
+  double measurement_floor_m = 0.01;
 };
 
 inline constexpr std::size_t kMaxTrajectories = 16;
