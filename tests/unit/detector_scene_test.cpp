@@ -38,8 +38,10 @@ TEST(DetectorScene, BlueDiscOnNoisyTextureGivesOneCandidateAtItsCentre) {
     // About the disc's area minus the ring the filter peels off.
     EXPECT_GT(found[0].pixels, 300);
     EXPECT_LT(found[0].pixels, 460);
-    EXPECT_GE(found[0].cov_xx, 0.25);
-    EXPECT_GE(found[0].cov_yy, 0.25);
+    EXPECT_GE(found[0].cov_xx, 0.01);  // at least base_sigma_px²
+    EXPECT_LT(found[0].cov_xx, 1.0);
+    EXPECT_GE(found[0].cov_yy, 0.01);
+    EXPECT_LT(found[0].cov_yy, 1.0);
     EXPECT_FALSE(detector.stats().truncated);
   }
 }

@@ -53,6 +53,23 @@ bool ReferenceDetector::score_region(const Rect& region, int offset_x, int offse
   }
   if (best == 0) return false;
 
+  if (config_.position == CandidatePosition::blob_centroid) {
+    // Centroid of every filtered pixel of the region (there is at least one: best > 0).
+    n = si = sj = sii = sjj = sij = 0;
+    for (int j = region.y0; j < region.y1; ++j) {
+      const std::uint8_t* row = filtered_.data() + static_cast<std::ptrdiff_t>(j) * plane_w_;
+      for (int i = region.x0; i < region.x1; ++i) {
+        if (row[i] == 0) continue;
+        ++n;
+        si += i;
+        sj += j;
+        sii += static_cast<std::int64_t>(i) * i;
+        sjj += static_cast<std::int64_t>(j) * j;
+        sij += static_cast<std::int64_t>(i) * j;
+      }
+    }
+  }
+
   const double base = config_.base_sigma_px * config_.base_sigma_px;
   out.mean_i = static_cast<double>(si) / static_cast<double>(n);
   out.mean_j = static_cast<double>(sj) / static_cast<double>(n);

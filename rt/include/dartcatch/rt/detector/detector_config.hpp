@@ -4,6 +4,13 @@
 // integer units of 1/510: R2 = 2R, G2 = G1 + G2, B2 = 2B, each 0..510.
 namespace dartcatch::rt {
 
+// Where a candidate is: the paper's rule (centroid of the pixels whose 5x5 box holds the most
+// dart pixels) or the centroid of all filtered pixels of the candidate's region. The blob
+// centroid is the default: on the simulator's frames it is twice as accurate (rms 0.40 px
+// against 0.83 px on clean frames), because the flight, seen nearly head-on, is a cross whose
+// thick parts (where the 5x5 boxes fill) are not centred on it.
+enum class CandidatePosition : int { tie_centroid = 0, blob_centroid = 1 };
+
 struct DetectorConfig {
   // Hue window in degrees, exclusive: paper 0.55 < h/360 < 0.65.
   int hue_min_deg = 198;
@@ -21,8 +28,9 @@ struct DetectorConfig {
   int leaf_size = 16;
   // Up to this many candidates per image, best score first.
   int max_candidates = 4;
-  // Base position sigma (px) added to the spread of the tied centres.
-  double base_sigma_px = 0.5;
+  CandidatePosition position = CandidatePosition::blob_centroid;
+  // Base position sigma (px) added to the variance of the centroid.
+  double base_sigma_px = 0.1;
 };
 
 }  // namespace dartcatch::rt
