@@ -44,6 +44,7 @@ TEST(Evaluation, ScoresTheTrackOfEachThrow) {
   EXPECT_EQ(ev.summary.tracked, 1);
   EXPECT_EQ(ev.summary.false_tracks, 1);
   EXPECT_EQ(ev.false_track_ids, std::vector<int>{7});
+  EXPECT_EQ(ev.summary.duplicate_tracks, 0);
 }
 
 TEST(Evaluation, DuplicateTracksOfOneThrowAreFalseTracks) {
@@ -54,6 +55,8 @@ TEST(Evaluation, DuplicateTracksOfOneThrowAreFalseTracks) {
   const Evaluation ev = evaluate(impacts, p);
   EXPECT_EQ(ev.throws[0].track, 1);
   EXPECT_EQ(ev.summary.false_tracks, 1);
+  EXPECT_EQ(ev.summary.duplicate_tracks, 1);
+  EXPECT_EQ(ev.duplicate_track_ids, std::vector<int>{2});
 }
 
 TEST(Evaluation, TrackWhosePredictedImpactIsFarFromTruthIsNotMatched) {
@@ -68,7 +71,7 @@ TEST(Evaluation, TableAndJsonNameTheFigures) {
   const Evaluation ev = evaluate(impacts, {estimate(1, 900 * kMs, 0.003, 0.004, 1000 * kMs, 6)});
   const std::string table = format_evaluation_table(ev);
   EXPECT_NE(table.find("0.50"), std::string::npos) << table;  // 5 mm error in cm
-  EXPECT_NE(table.find("throws tracked: 1 of 1"), std::string::npos) << table;
+  EXPECT_NE(table.find("throws tracked: 1 of 1    false tracks: 0 (0 of them"), std::string::npos) << table;
   const std::string json = summary_json(ev.summary);
   EXPECT_NE(json.find("\"last_error_cm\": {\"median\": 0.5"), std::string::npos) << json;
 }

@@ -83,7 +83,9 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
         if (tracks[id].size() > tracks[main].size()) main = id;
       }
       for (int id : it->second) {
-        if (id != main) ev.false_track_ids.push_back(id);
+        if (id == main) continue;
+        ev.false_track_ids.push_back(id);
+        ev.duplicate_track_ids.push_back(id);
       }
       for (const PredictionRow& p : tracks[main]) {
         if (p.t_ns < t.impact_ns) t.estimates.push_back(p);
@@ -107,10 +109,12 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
     ev.throws.push_back(std::move(t));
   }
   std::sort(ev.false_track_ids.begin(), ev.false_track_ids.end());
+  std::sort(ev.duplicate_track_ids.begin(), ev.duplicate_track_ids.end());
 
   EvaluationSummary& s = ev.summary;
   s.throws = static_cast<int>(ev.throws.size());
   s.false_tracks = static_cast<int>(ev.false_track_ids.size());
+  s.duplicate_tracks = static_cast<int>(ev.duplicate_track_ids.size());
   std::vector<double> last, e100, e150, lead, meas;
   double nees_sum = 0.0;
   int inside = 0;

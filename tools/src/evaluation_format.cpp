@@ -35,6 +35,11 @@ std::string format_evaluation_table(const Evaluation& ev) {
            cell(t.error_150ms_m, "%.2f", 100.0).c_str(), cell(t.first_lead_ms, "%.0f").c_str(),
            cell(t.last_lead_ms, "%.0f").c_str(), t.measurements, cell(t.last_nees, "%.2f").c_str());
   }
+  if (!ev.false_track_ids.empty()) {
+    out += "false tracks (ids):";
+    for (int id : ev.false_track_ids) append(out, " %d", id);
+    out += "\n";
+  }
   out += "\n";
   out += format_summary(ev.summary);
   return out;
@@ -42,7 +47,8 @@ std::string format_evaluation_table(const Evaluation& ev) {
 
 std::string format_summary(const EvaluationSummary& s) {
   std::string out;
-  append(out, "throws tracked: %d of %d    false tracks: %d\n", s.tracked, s.throws, s.false_tracks);
+  append(out, "throws tracked: %d of %d    false tracks: %d (%d of them a second track of a tracked throw)\n",
+         s.tracked, s.throws, s.false_tracks, s.duplicate_tracks);
   out += "                               median     p90      n\n";
   const auto row = [&](const char* name, const Percentiles& p, const char* unit) {
     append(out, "  %-26s %7.2f %7.2f  %5d  %s\n", name, p.median, p.p90, p.count, unit);
@@ -59,7 +65,8 @@ std::string format_summary(const EvaluationSummary& s) {
 
 std::string summary_json(const EvaluationSummary& s) {
   std::string out = "{\n";
-  append(out, "  \"throws\": %d, \"tracked\": %d, \"false_tracks\": %d,\n", s.throws, s.tracked, s.false_tracks);
+  append(out, "  \"throws\": %d, \"tracked\": %d, \"false_tracks\": %d, \"duplicate_tracks\": %d,\n", s.throws,
+         s.tracked, s.false_tracks, s.duplicate_tracks);
   const auto pct = [&](const char* name, const Percentiles& p, bool last) {
     append(out, "  \"%s\": {\"median\": %.6g, \"p90\": %.6g, \"n\": %d}%s\n", name, p.median, p.p90, p.count,
            last ? "" : ",");

@@ -29,6 +29,7 @@ std::optional<HitPrediction> predict_hit(const State6& x, const Cov6& p, std::in
   const Eigen::Matrix2d cov = j * p_board * j.transpose();
   hit.covariance = 0.5 * (cov + cov.transpose());
   hit.t_impact_ns = t_ns + static_cast<std::int64_t>(std::llround(tau * 1e9));
+  hit.velocity = at_board.tail<3>();
   return hit;
 }
 

@@ -36,7 +36,8 @@ struct Percentiles {
 struct EvaluationSummary {
   int throws = 0;
   int tracked = 0;
-  int false_tracks = 0;
+  int false_tracks = 0;      // tracks that are not a throw's main track (duplicates included)
+  int duplicate_tracks = 0;  // of those, tracks matched to a throw that has a longer track
   Percentiles last_error_cm, error_100ms_cm, error_150ms_cm, first_lead_ms, measurements;
   double mean_last_nees = 0.0;
   double inside_1sigma = 0.0;  // fraction of last estimates whose 1σ ellipse holds the true hit
@@ -45,6 +46,7 @@ struct EvaluationSummary {
 struct Evaluation {
   std::vector<ThrowEvaluation> throws;
   std::vector<int> false_track_ids;
+  std::vector<int> duplicate_track_ids;  // subset of false_track_ids
   EvaluationSummary summary;
 };
 

@@ -14,6 +14,7 @@ struct HitPrediction {
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();       // on z = 0, metres
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  // m²
   std::int64_t t_impact_ns = 0;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // of the tracked point at the crossing
 };
 
 // nullopt unless the point is in front of the board (z > 0) and moving toward it
