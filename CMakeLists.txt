@@ -11,8 +11,10 @@ option(DARTCATCH_WERROR "Treat warnings as errors" ON)
 option(DARTCATCH_BUILD_TESTS "Build the test suite" ON)
 
 add_library(dartcatch_warnings INTERFACE)
+# -Wno-restrict: GCC 12 at -O3 reports impossible overlaps inside std::string's operator+
+# (GCC bug 105651), which would fail the release build on correct code.
 target_compile_options(dartcatch_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-  -Wno-sign-conversion $<$<BOOL:${DARTCATCH_WERROR}>:-Werror>)
+  -Wno-sign-conversion -Wno-restrict $<$<BOOL:${DARTCATCH_WERROR}>:-Werror>)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 

@@ -2,55 +2,12 @@
 // new of this executable is counted.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "allocation_counter.hpp"
+
 
 #include "dartcatch/rt/detector/reference_detector.hpp"
 #include "detector_scene.hpp"
 
-namespace {
-
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-
-void* counted_aligned_alloc(std::size_t size, std::align_val_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(align);
-  const std::size_t rounded = (size + a - 1) / a * a;
-  if (void* p = std::aligned_alloc(a, rounded == 0 ? a : rounded)) return p;
-  throw std::bad_alloc();
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) { return counted_alloc(size); }
-void* operator new[](std::size_t size) { return counted_alloc(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new(std::size_t size, std::align_val_t align) { return counted_aligned_alloc(size, align); }
-void* operator new[](std::size_t size, std::align_val_t align) {
-  return counted_aligned_alloc(size, align);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace dartcatch::rt {
 namespace {
@@ -69,14 +26,14 @@ TEST(DetectorAllocation, DetectDoesNotAllocate) {
   for (const BayerView& w : windows) detector.detect(w);  // warm-up
 
   // The counter works at all: a vector here must be seen.
-  const long before_probe = g_allocations.load();
+  const long before_probe = test::allocation_count();
   { std::vector<int> probe(10); EXPECT_EQ(probe.size(), 10u); }
-  EXPECT_GT(g_allocations.load(), before_probe);
+  EXPECT_GT(test::allocation_count(), before_probe);
 
   std::size_t found = 0;
-  const long before = g_allocations.load();
+  const long before = test::allocation_count();
   for (int k = 0; k < 100; ++k) found += detector.detect(windows[k % 4]).size();
-  const long during = g_allocations.load() - before;
+  const long during = test::allocation_count() - before;
   EXPECT_EQ(during, 0);
   EXPECT_GT(found, 100u);  // the calls did real work
 }

@@ -2,32 +2,13 @@
 // The global allocation functions are replaced in this executable to count every allocation.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "allocation_counter.hpp"
+
 #include <vector>
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
 #include "dartcatch/rt/estimator/triangulation.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_allocation(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return counted_allocation(size); }
-void* operator new[](std::size_t size) { return counted_allocation(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept { return std::malloc(size == 0 ? 1 : size); }
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept { return std::malloc(size == 0 ? 1 : size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace dartcatch::rt {
 namespace {
@@ -35,10 +16,10 @@ namespace {
 constexpr std::int64_t kStepNs = 20'000'000;
 
 TEST(EstimatorAllocation, CountingWorks) {
-  const long before = g_allocations.load();
+  const long before = test::allocation_count();
   auto* v = new std::vector<int>(100);
   delete v;
-  EXPECT_GE(g_allocations.load() - before, 2);  // guards the test below against a dead counter
+  EXPECT_GE(test::allocation_count() - before, 2);  // guards the test below against a dead counter
 }
 
 TEST(EstimatorAllocation, ProcessAllocatesNothing) {
@@ -62,11 +43,11 @@ TEST(EstimatorAllocation, ProcessAllocatesNothing) {
     steps.push_back(ms);
   }
   long predictions = 0;
-  const long before = g_allocations.load();
+  const long before = test::allocation_count();
   for (std::size_t k = 0; k < steps.size(); ++k) {
     predictions += static_cast<long>(manager.process(static_cast<std::int64_t>(k) * kStepNs, steps[k]).size());
   }
-  const long allocations = g_allocations.load() - before;
+  const long allocations = test::allocation_count() - before;
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(predictions, 0);
   EXPECT_GT(manager.measurements_ignored(), 0u);
@@ -83,10 +64,10 @@ TEST(EstimatorAllocation, TriangulateAllocatesNothing) {
   const CameraModel a(c);
   c.translation = Eigen::Vector3d(-0.45, 0.0, 0.0);
   const CameraModel b(c);
-  const long before = g_allocations.load();
+  const long before = test::allocation_count();
   const auto t = triangulate(a, {400.0, 250.0}, Eigen::Matrix2d::Identity(), b, {250.0, 250.0},
                              Eigen::Matrix2d::Identity());
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(test::allocation_count() - before, 0);
   EXPECT_TRUE(t.has_value());
 }
 

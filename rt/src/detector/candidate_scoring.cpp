@@ -30,10 +30,25 @@ bool ranks_before(const Candidate& a, const Candidate& b) {
 
 }  // namespace
 
+namespace {
+// Sums of the pixel positions a centroid and its variance are made of (exact, int64).
+struct Moments {
+  std::int64_t n = 0, si = 0, sj = 0, sii = 0, sjj = 0, sij = 0;
+  void add(int i, int j) {
+    ++n;
+    si += i;
+    sj += j;
+    sii += static_cast<std::int64_t>(i) * i;
+    sjj += static_cast<std::int64_t>(j) * j;
+    sij += static_cast<std::int64_t>(i) * j;
+  }
+};
+}  // namespace
+
 bool ReferenceDetector::score_region(const Rect& region, int offset_x, int offset_y,
                                      Scored& out) const {
   int best = 0;
-  std::int64_t n = 0, si = 0, sj = 0, sii = 0, sjj = 0, sij = 0;
+  Moments m;
   for (int j = region.y0; j < region.y1; ++j) {
     const int y0 = std::max(j - 2, 0), y1 = std::min(j + 3, plane_h_);
     for (int i = region.x0; i < region.x1; ++i) {
@@ -41,38 +56,27 @@ bool ReferenceDetector::score_region(const Rect& region, int offset_x, int offse
       if (s < best) continue;
       if (s > best) {
         best = s;
-        n = si = sj = sii = sjj = sij = 0;
+        m = Moments{};
       }
-      ++n;
-      si += i;
-      sj += j;
-      sii += static_cast<std::int64_t>(i) * i;
-      sjj += static_cast<std::int64_t>(j) * j;
-      sij += static_cast<std::int64_t>(i) * j;
+      m.add(i, j);
     }
   }
   if (best == 0) return false;
 
   if (config_.position == CandidatePosition::blob_centroid) {
     // Centroid of every filtered pixel of the region (there is at least one: best > 0).
-    n = si = sj = sii = sjj = sij = 0;
+    m = Moments{};
     for (int j = region.y0; j < region.y1; ++j) {
       const std::uint8_t* row = filtered_.data() + static_cast<std::ptrdiff_t>(j) * plane_w_;
       for (int i = region.x0; i < region.x1; ++i) {
-        if (row[i] == 0) continue;
-        ++n;
-        si += i;
-        sj += j;
-        sii += static_cast<std::int64_t>(i) * i;
-        sjj += static_cast<std::int64_t>(j) * j;
-        sij += static_cast<std::int64_t>(i) * j;
+        if (row[i] != 0) m.add(i, j);
       }
     }
   }
 
   const double base = config_.base_sigma_px * config_.base_sigma_px;
-  out.mean_i = static_cast<double>(si) / static_cast<double>(n);
-  out.mean_j = static_cast<double>(sj) / static_cast<double>(n);
+  out.mean_i = static_cast<double>(m.si) / static_cast<double>(m.n);
+  out.mean_j = static_cast<double>(m.sj) / static_cast<double>(m.n);
   out.region = region;
   Candidate& c = out.candidate;
   // Plane pixel (i,j) is centred at window (i+0.5, j+0.5); the offset moves it onto the sensor.
@@ -80,9 +84,9 @@ bool ReferenceDetector::score_region(const Rect& region, int offset_x, int offse
   c.y = out.mean_j + 0.5 + static_cast<double>(offset_y);
   c.score = best;
   c.pixels = count(region);
-  c.cov_xx = centroid_variance(n, sii, si, si) + base;
-  c.cov_xy = centroid_variance(n, sij, si, sj);
-  c.cov_yy = centroid_variance(n, sjj, sj, sj) + base;
+  c.cov_xx = centroid_variance(m.n, m.sii, m.si, m.si) + base;
+  c.cov_xy = centroid_variance(m.n, m.sij, m.si, m.sj);
+  c.cov_yy = centroid_variance(m.n, m.sjj, m.sj, m.sj) + base;
   c.clipped = region.x0 <= 1 || region.y0 <= 1 || region.x1 >= plane_w_ - 1 || region.y1 >= plane_h_ - 1;
   return true;
 }
