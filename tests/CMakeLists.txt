@@ -13,3 +13,6 @@ foreach(label unit sim)
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+
+add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh)
+set_tests_properties(layering PROPERTIES LABELS unit)

@@ -23,7 +23,7 @@ struct Measurement3d {
 struct TrackerConfig {
   double accel_noise_q = 0.03;         // m²/s³, white acceleration noise density (tuned: docs/estimator.md)
   double gate_chi2 = kGateChi2Dof3;
-  std::int64_t max_silence_ns = 60'000'000;  // drop a trajectory this long without a measurement
+  std::int64_t max_silence_ns = 100'000'000;  // drop a trajectory this long without a measurement
   double init_speed_min = 2.0;         // m/s, plausible dart speeds for a two-point start
   double init_speed_max = 20.0;
   double min_approach_speed = 0.5;     // m/s toward the board for a hit prediction
