@@ -10,6 +10,9 @@ foreach(label unit sim)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE support)
     target_link_libraries(${name} PRIVATE dartcatch_tools GTest::gtest_main dartcatch_warnings)
+    # support/allocation_counter.hpp replaces operator new and delete together (malloc/free);
+    # GCC cannot see that once it inlines them and reports a mismatch (seen at -O1 in asan).
+    target_compile_options(${name} PRIVATE -Wno-mismatched-new-delete)
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
