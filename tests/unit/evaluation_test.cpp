@@ -39,6 +39,8 @@ TEST(Evaluation, ScoresTheTrackOfEachThrow) {
   EXPECT_NEAR(*t.error_150ms_m, 0.04, 1e-12);  // the estimate 200 ms before
   EXPECT_NEAR(*t.first_lead_ms, 200.0, 1e-9);
   EXPECT_EQ(t.measurements, 4);
+  EXPECT_NEAR(*t.last_time_error_ms, 0.0, 1e-9);  // predicted 1000 ms, true 1000 ms
+  EXPECT_NEAR(*ev.throws[0].first_lead_ms - 200.0, 0.0, 1e-9);
   EXPECT_NEAR(*t.last_nees, 1.0, 1e-9);  // 1 cm off with sigma 1 cm
   EXPECT_EQ(ev.throws[1].track, 0);
   EXPECT_EQ(ev.summary.tracked, 1);

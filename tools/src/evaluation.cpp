@@ -98,6 +98,7 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
         t.last_lead_ms = static_cast<double>(t.impact_ns - last.t_ns) * 1e-6;
         t.last_error_m = error_of(last, t.truth);
         t.measurements = last.n_meas;
+        t.last_time_error_ms = static_cast<double>(last.t_impact_ns - t.impact_ns) * 1e-6;
         t.last_nees = nees(last, t.truth);
         for (const PredictionRow& p : t.estimates) {
           const std::int64_t lead = t.impact_ns - p.t_ns;
@@ -115,7 +116,7 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
   s.throws = static_cast<int>(ev.throws.size());
   s.false_tracks = static_cast<int>(ev.false_track_ids.size());
   s.duplicate_tracks = static_cast<int>(ev.duplicate_track_ids.size());
-  std::vector<double> last, e100, e150, lead, meas;
+  std::vector<double> last, e100, e150, lead, meas, time_error;
   double nees_sum = 0.0;
   int inside = 0;
   for (const ThrowEvaluation& t : ev.throws) {
@@ -126,6 +127,7 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
     if (t.error_150ms_m) e150.push_back(*t.error_150ms_m * 100.0);
     lead.push_back(*t.first_lead_ms);
     meas.push_back(t.measurements);
+    time_error.push_back(std::abs(*t.last_time_error_ms));
     nees_sum += *t.last_nees;
     if (*t.last_nees <= 1.0) ++inside;  // inside the 1σ ellipse
   }
@@ -134,6 +136,7 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
   s.error_150ms_cm = percentiles(e150);
   s.first_lead_ms = percentiles(lead);
   s.measurements = percentiles(meas);
+  s.last_time_error_ms = percentiles(time_error);
   if (s.tracked > 0) {
     s.mean_last_nees = nees_sum / s.tracked;
     s.inside_1sigma = static_cast<double>(inside) / s.tracked;

@@ -23,17 +23,18 @@ void append(std::string& out, const char* format, auto... args) {
 
 std::string format_evaluation_table(const Evaluation& ev) {
   std::string out;
-  out += "throw  track  last err  err@100ms  err@150ms  first lead  last lead  meas   NEES\n";
-  out += "                  (cm)       (cm)       (cm)        (ms)       (ms)\n";
+  out += "throw  track  last err  err@100ms  err@150ms  first lead  last lead  t err  meas   NEES\n";
+  out += "                  (cm)       (cm)       (cm)        (ms)       (ms)   (ms)\n";
   for (const ThrowEvaluation& t : ev.throws) {
     if (t.track == 0) {
       append(out, "%5d      -  not tracked\n", t.throw_id);
       continue;
     }
-    append(out, "%5d  %5d  %8s  %9s  %9s  %10s  %9s  %4d  %5s\n", t.throw_id, t.track,
+    append(out, "%5d  %5d  %8s  %9s  %9s  %10s  %9s  %5s  %4d  %5s\n", t.throw_id, t.track,
            cell(t.last_error_m, "%.2f", 100.0).c_str(), cell(t.error_100ms_m, "%.2f", 100.0).c_str(),
            cell(t.error_150ms_m, "%.2f", 100.0).c_str(), cell(t.first_lead_ms, "%.0f").c_str(),
-           cell(t.last_lead_ms, "%.0f").c_str(), t.measurements, cell(t.last_nees, "%.2f").c_str());
+           cell(t.last_lead_ms, "%.0f").c_str(), cell(t.last_time_error_ms, "%+.1f").c_str(), t.measurements,
+           cell(t.last_nees, "%.2f").c_str());
   }
   if (!ev.false_track_ids.empty()) {
     out += "false tracks (ids):";
@@ -57,6 +58,7 @@ std::string format_summary(const EvaluationSummary& s) {
   row("error >= 100 ms before", s.error_100ms_cm, "cm");
   row("error >= 150 ms before", s.error_150ms_cm, "cm");
   row("first estimate lead time", s.first_lead_ms, "ms before impact");
+  row("impact time error |last|", s.last_time_error_ms, "ms");
   row("measurements used", s.measurements, "");
   append(out, "  last estimate NEES mean %.2f (2 if honest), inside 1-sigma ellipse %.0f %% (39 %% if Gaussian)\n",
          s.mean_last_nees, s.inside_1sigma * 100.0);
@@ -76,6 +78,7 @@ std::string summary_json(const EvaluationSummary& s) {
   pct("error_150ms_cm", s.error_150ms_cm, false);
   pct("first_lead_ms", s.first_lead_ms, false);
   pct("measurements", s.measurements, false);
+  pct("last_time_error_ms", s.last_time_error_ms, false);
   append(out, "  \"mean_last_nees\": %.6g, \"inside_1sigma\": %.6g\n}\n", s.mean_last_nees, s.inside_1sigma);
   return out;
 }

@@ -22,6 +22,7 @@ struct ThrowEvaluation {
   std::optional<double> error_150ms_m;
   std::optional<double> first_lead_ms;  // how long before impact the first estimate came
   std::optional<double> last_lead_ms;
+  std::optional<double> last_time_error_ms;  // predicted minus true time of impact
   int measurements = 0;  // used by the last estimate
   std::optional<double> last_nees;  // normalised estimation error squared of the last estimate
   std::vector<PredictionRow> estimates;  // the track's estimates before impact, in time order
@@ -39,6 +40,7 @@ struct EvaluationSummary {
   int false_tracks = 0;      // tracks that are not a throw's main track (duplicates included)
   int duplicate_tracks = 0;  // of those, tracks matched to a throw that has a longer track
   Percentiles last_error_cm, error_100ms_cm, error_150ms_cm, first_lead_ms, measurements;
+  Percentiles last_time_error_ms;  // of |predicted - true impact time|
   double mean_last_nees = 0.0;
   double inside_1sigma = 0.0;  // fraction of last estimates whose 1σ ellipse holds the true hit
 };
