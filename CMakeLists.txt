@@ -20,6 +20,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # One-way layering: drivers -> (shm) -> rt -> tools. Each folder is one library target.
 add_subdirectory(drivers)
+add_subdirectory(shm)
 add_subdirectory(rt)
 add_subdirectory(tools)
 

@@ -7,6 +7,7 @@ PACKAGES="
   g++ cmake ninja-build pkg-config
   libeigen3-dev
   libgtest-dev libgmock-dev
+  libboost-dev
 "
 
 missing=""

@@ -9,7 +9,7 @@ foreach(label unit sim)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE support)
-    target_link_libraries(${name} PRIVATE dartcatch_tools GTest::gtest_main dartcatch_warnings)
+    target_link_libraries(${name} PRIVATE dartcatch_tools dartcatch_shm GTest::gtest_main dartcatch_warnings)
     # support/allocation_counter.hpp replaces operator new and delete together (malloc/free);
     # GCC cannot see that once it inlines them and reports a mismatch (seen at -O1 in asan).
     target_compile_options(${name} PRIVATE -Wno-mismatched-new-delete)
