@@ -2,7 +2,9 @@
 // Latest-state block: one writer publishes a trivially copyable record; any number of readers in
 // any process copy it out consistently without ever making the writer wait. The record is kept
 // as relaxed atomic words so a reader racing the writer reads torn-but-defined data, which the
-// sequence check then discards (a plain memcpy would be a data race).
+// sequence check then discards (a plain memcpy would be a data race). Release stores and
+// acquire loads per word order the words against the sequence without fences, which
+// ThreadSanitizer cannot model (and which cost the same on x86).
 #include <array>
 #include <atomic>
 #include <bit>
@@ -25,8 +27,7 @@ class SeqlockBlock {
     std::memcpy(words.data(), &value, sizeof(T));
     const std::uint64_t seq = sequence_.load(std::memory_order_relaxed);
     sequence_.store(seq + 1, std::memory_order_relaxed);  // odd: write in progress
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < word_count; ++i) words_[i].store(words[i], std::memory_order_relaxed);
+    for (std::size_t i = 0; i < word_count; ++i) words_[i].store(words[i], std::memory_order_release);
     sequence_.store(seq + 2, std::memory_order_release);
   }
 
@@ -35,8 +36,7 @@ class SeqlockBlock {
     const std::uint64_t before = sequence_.load(std::memory_order_acquire);
     if (before == 0 || (before & 1) != 0) return std::nullopt;
     std::array<std::uint64_t, word_count> words{};
-    for (std::size_t i = 0; i < word_count; ++i) words[i] = words_[i].load(std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_acquire);
+    for (std::size_t i = 0; i < word_count; ++i) words[i] = words_[i].load(std::memory_order_acquire);
     if (sequence_.load(std::memory_order_relaxed) != before) return std::nullopt;
     T out;
     std::memcpy(static_cast<void*>(&out), words.data(), sizeof(T));

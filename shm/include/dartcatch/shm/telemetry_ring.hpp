@@ -48,8 +48,7 @@ class TelemetryRing {
     std::uint64_t w[words];
     std::memcpy(w, &value, sizeof(value));
     e.sequence.store(2 * index + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < words; ++i) e.data[i].store(w[i], std::memory_order_relaxed);
+    for (std::size_t i = 0; i < words; ++i) e.data[i].store(w[i], std::memory_order_release);
     e.sequence.store(2 * (index + 1), std::memory_order_release);
     next_.store(index + 1, std::memory_order_release);
   }
@@ -76,8 +75,7 @@ class TelemetryRing {
       const std::uint64_t want = 2 * (cursor.next + 1);
       const std::uint64_t before = e.sequence.load(std::memory_order_acquire);
       std::uint64_t w[words];
-      for (std::size_t i = 0; i < words; ++i) w[i] = e.data[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      for (std::size_t i = 0; i < words; ++i) w[i] = e.data[i].load(std::memory_order_acquire);
       const std::uint64_t after = e.sequence.load(std::memory_order_relaxed);
       if (before == want && after == want) {
         ++cursor.next;
