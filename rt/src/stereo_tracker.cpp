@@ -1,6 +1,5 @@
 #include "dartcatch/rt/stereo_tracker.hpp"
 
-#include <cmath>
 #include <utility>
 
 #include "dartcatch/rt/estimator/triangulation.hpp"
@@ -24,7 +23,7 @@ std::span<const TrackPrediction> StereoTracker::process(std::int64_t step_ns,
   measurement_count_ = 0;
   if (per_camera.size() < 2 || cameras_.size() < 2 || !per_camera[0].usable || !per_camera[1].usable) {
     ++stats_.steps_without_pair;
-    return tip_impacts(manager_.process(step_ns, {}));
+    return manager_.process(step_ns, {});
   }
   const CameraDetections& a = per_camera[0];
   const CameraDetections& b = per_camera[1];
@@ -53,18 +52,7 @@ std::span<const TrackPrediction> StereoTracker::process(std::int64_t step_ns,
     }
   }
   stats_.measurements += measurement_count_;
-  return tip_impacts(manager_.process(step_ns, {measurements_.data(), measurement_count_}));
-}
-
-std::span<const TrackPrediction> StereoTracker::tip_impacts(std::span<const TrackPrediction> flight) {
-  std::size_t n = 0;
-  for (const TrackPrediction& p : flight) {
-    TrackPrediction& out = predictions_[n++];
-    out = p;
-    const double speed = p.hit.velocity.norm();
-    if (speed > 0.0) out.hit.t_impact_ns -= static_cast<std::int64_t>(std::llround(config_.tip_lead_m / speed * 1e9));
-  }
-  return {predictions_.data(), n};
+  return manager_.process(step_ns, {measurements_.data(), measurement_count_});
 }
 
 }  // namespace dartcatch::rt

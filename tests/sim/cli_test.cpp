@@ -68,10 +68,13 @@ TEST(Cli, BadUsageExitsWithTwoAndSaysWhat) {
   EXPECT_EQ(call(run_replay, {"/tmp/x"}), 2);  // no --predictions
   EXPECT_EQ(call(run_eval, {"/tmp/x"}), 2);    // no FILE
   EXPECT_EQ(call(run_demo, {"--bogus"}), 2);
+  EXPECT_EQ(call(run_demo, {"--out", "/tmp/dartcatch_never_made", "--fps", "0"}), 2);  // validated like sim
+  EXPECT_FALSE(std::filesystem::exists("/tmp/dartcatch_never_made"));
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("--out DIR is required"), std::string::npos) << err;
   EXPECT_NE(err.find("option --throws: 'many' is not a valid number"), std::string::npos) << err;
-  EXPECT_NE(err.find("--fps must be 1..1000"), std::string::npos) << err;
+  EXPECT_NE(err.find("dartcatch sim: --fps must be 1..1000"), std::string::npos) << err;
+  EXPECT_NE(err.find("dartcatch demo: --fps must be 1..1000"), std::string::npos) << err;
   EXPECT_NE(err.find("missing argument FILE"), std::string::npos) << err;
   EXPECT_NE(err.find("unknown option --bogus"), std::string::npos) << err;
 }

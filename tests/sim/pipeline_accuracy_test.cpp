@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "dartcatch/drivers/recording.hpp"
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "dartcatch/tools/evaluation.hpp"
 #include "dartcatch/tools/replay_engine.hpp"
@@ -33,10 +32,8 @@ TEST(Pipeline, FriendlySceneMeetsTheAccuracyGoals) {
   ASSERT_TRUE(sim::write_scene_recording(dir.path, scene));
   const auto result = tools::replay_recording(dir.path, tools::PipelineConfig{});
   ASSERT_TRUE(result) << result.error().message;
-  const auto recording = read_recording(dir.path);
-  ASSERT_TRUE(recording) << recording.error().message;
-  ASSERT_EQ(recording->impacts.size(), 50u);
-  const tools::Evaluation ev = tools::evaluate(recording->impacts, result->predictions);
+  ASSERT_EQ(result->impacts.size(), 50u);
+  const tools::Evaluation ev = tools::evaluate(result->impacts, result->predictions);
   std::printf("%s", tools::format_evaluation_table(ev).c_str());
   const tools::EvaluationSummary& s = ev.summary;
   EXPECT_EQ(s.tracked, 50);

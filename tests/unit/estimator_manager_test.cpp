@@ -37,9 +37,11 @@ const Eigen::Matrix3d kR = Eigen::Vector3d(9e-6, 9e-6, 4e-5).asDiagonal();
 Measurement3d measure(const Flight& f, std::int64_t t_ns) { return {f.position(t_ns), kR, t_ns}; }
 Measurement3d point(const Eigen::Vector3d& p, std::int64_t t_ns) { return {p, kR, t_ns}; }
 
+// A point particle: no floor, and the tracked point is the point whose impact is predicted.
 TrackerConfig exact_config() {
   TrackerConfig c;
   c.measurement_floor_m = 0.0;
+  c.tip_lead_m = 0.0;
   return c;
 }
 
@@ -92,6 +94,25 @@ TEST(TrajectoryManager, TracksNoiseFreeFlightExactlyThroughJitterAndAMissedFrame
   EXPECT_EQ(predictions, 12);
   EXPECT_EQ(m.trajectory(0).measurements, 13);
   EXPECT_EQ(m.trajectories_started(), 1u);
+}
+
+TEST(TrajectoryManager, TipLeadMovesTheImpactTimeEarlierByLeadOverSpeed) {
+  // The tracked point trails the tip by tip_lead_m: same crossing point, earlier impact.
+  const Flight flight;
+  TrackerConfig with_lead = exact_config();
+  with_lead.tip_lead_m = 0.14;
+  TrajectoryManager point(exact_config()), dart(with_lead);
+  std::vector<TrackPrediction> a, b;
+  for (std::int64_t t = 0; t <= 100'000'000; t += 20'000'000) {
+    a = run(point, t, {measure(flight, t)}).predictions;
+    b = run(dart, t, {measure(flight, t)}).predictions;
+  }
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].hit.xy, a[0].hit.xy);
+  const double expected_ns = 0.14 / a[0].hit.velocity.norm() * 1e9;
+  EXPECT_NEAR(static_cast<double>(a[0].hit.t_impact_ns - b[0].hit.t_impact_ns), expected_ns, 1.0);
+  EXPECT_GT(expected_ns, 1e7);  // ~20 ms for a 7 m/s dart: the correction is not negligible
 }
 
 TEST(TrajectoryManager, TenSigmaOutlierStartsATentativeTrackInsteadOfUpdating) {

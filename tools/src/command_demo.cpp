@@ -4,17 +4,15 @@
 #include <fstream>
 
 #include "cli_args.hpp"
-#include "dartcatch/drivers/recording.hpp"
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "dartcatch/tools/commands.hpp"
 #include "dartcatch/tools/evaluation.hpp"
 #include "dartcatch/tools/hit_plot.hpp"
 #include "dartcatch/tools/replay_engine.hpp"
 #include "progress.hpp"
+#include "scene_options.hpp"
 
 namespace dartcatch::tools {
-
-void print_replay_counts(const ReplayCounts& c, std::size_t predictions);
 
 namespace {
 int run_scene(const std::filesystem::path& out, const std::string& name, const sim::SceneConfig& scene) {
@@ -35,18 +33,13 @@ int run_scene(const std::filesystem::path& out, const std::string& name, const s
     std::fprintf(stderr, "dartcatch demo: %s\n", result.error().message.c_str());
     return 1;
   }
-  print_replay_counts(result->counts, result->predictions.size());
+  std::fputs(format_replay_counts(*result).c_str(), stdout);
   const std::filesystem::path predictions = out / (name + "-predictions.csv");
   if (auto w = write_predictions(predictions, result->predictions); !w) {
     std::fprintf(stderr, "dartcatch demo: %s\n", w.error().message.c_str());
     return 1;
   }
-  auto recording = read_recording(dir);
-  if (!recording) {
-    std::fprintf(stderr, "dartcatch demo: %s\n", recording.error().message.c_str());
-    return 1;
-  }
-  const Evaluation ev = evaluate(recording->impacts, result->predictions);
+  const Evaluation ev = evaluate(result->impacts, result->predictions);
   std::fputs(format_evaluation_table(ev).c_str(), stdout);
   const std::filesystem::path svg = out / (name + "-hits.svg");
   char title[160];
@@ -82,12 +75,6 @@ int run_demo(Args args) {
     std::fprintf(stderr, "dartcatch demo: --throws must be 1..1000\n");
     return 2;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    std::fprintf(stderr, "dartcatch demo: %s: %s\n", out.c_str(), ec.message().c_str());
-    return 1;
-  }
   sim::SceneConfig friendly;
   friendly.throws = throws;
   friendly.seed = seed;
@@ -96,6 +83,18 @@ int run_demo(Args args) {
   sim::SceneConfig wobbly = friendly;
   wobbly.seed = seed + 1;
   wobbly.wobble_max_deg = wobbly_wobble;
+  for (const sim::SceneConfig* scene : {&friendly, &wobbly}) {
+    if (auto valid = validate_scene(*scene); !valid) {
+      std::fprintf(stderr, "dartcatch demo: %s\n", valid.error().message.c_str());
+      return 2;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "dartcatch demo: %s: %s\n", out.c_str(), ec.message().c_str());
+    return 1;
+  }
   if (const int code = run_scene(out, "friendly", friendly); code != 0) return code;
   return run_scene(out, "wobbly", wobbly);
 }

@@ -8,15 +8,6 @@
 
 namespace dartcatch::tools {
 
-void print_replay_counts(const ReplayCounts& c, std::size_t predictions) {
-  std::printf("replayed %llu triggers: %llu frames, %llu incomplete, %llu missing, %llu without trigger; "
-              "%llu candidates, %llu 3D measurements, %zu predictions\n",
-              static_cast<unsigned long long>(c.triggers), static_cast<unsigned long long>(c.frames),
-              static_cast<unsigned long long>(c.frames_incomplete), static_cast<unsigned long long>(c.frames_missing),
-              static_cast<unsigned long long>(c.frames_without_trigger), static_cast<unsigned long long>(c.detections),
-              static_cast<unsigned long long>(c.stereo.measurements), predictions);
-}
-
 int run_replay(Args args) {
   std::string dir, predictions;
   PipelineConfig config;
@@ -43,7 +34,7 @@ int run_replay(Args args) {
     std::fprintf(stderr, "dartcatch replay: %s\n", w.error().message.c_str());
     return 1;
   }
-  print_replay_counts(result->counts, result->predictions.size());
+  std::fputs(format_replay_counts(*result).c_str(), stdout);
   return 0;
 }
 

@@ -1,5 +1,6 @@
 #include "dartcatch/tools/replay_engine.hpp"
 
+#include <cstdio>
 #include <map>
 
 #include "dartcatch/drivers/recording.hpp"
@@ -79,7 +80,22 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
     if (progress) progress(done, rec.triggers.size());
   }
   counts.stereo = tracker.stats();
+  result.impacts = rec.impacts;
   return result;
+}
+
+std::string format_replay_counts(const ReplayResult& result) {
+  const ReplayCounts& c = result.counts;
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "replayed %llu triggers: %llu frames, %llu incomplete, %llu missing, %llu without trigger; "
+                "%llu candidates, %llu 3D measurements, %zu predictions\n",
+                static_cast<unsigned long long>(c.triggers), static_cast<unsigned long long>(c.frames),
+                static_cast<unsigned long long>(c.frames_incomplete), static_cast<unsigned long long>(c.frames_missing),
+                static_cast<unsigned long long>(c.frames_without_trigger),
+                static_cast<unsigned long long>(c.detections), static_cast<unsigned long long>(c.stereo.measurements),
+                result.predictions.size());
+  return line;
 }
 
 }  // namespace dartcatch::tools

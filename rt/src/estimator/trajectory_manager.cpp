@@ -1,6 +1,7 @@
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace dartcatch::rt {
@@ -226,7 +227,10 @@ std::span<const TrackPrediction> TrajectoryManager::process(std::int64_t step_ns
     const auto hit = predict_hit(t.filter.state(), t.filter.covariance(), t.filter.time_ns(),
                                  config_.accel_noise_q, config_.min_approach_speed);
     if (!hit) continue;
-    predictions_[predictions++] = {t.id, t.measurements, *hit};
+    TrackPrediction& out = predictions_[predictions++];
+    out = {t.id, t.measurements, *hit};
+    const double speed = hit->velocity.norm();
+    if (speed > 0.0) out.hit.t_impact_ns -= static_cast<std::int64_t>(std::llround(config_.tip_lead_m / speed * 1e9));
   }
   compact(drop);
   return {predictions_.data(), predictions};

@@ -20,10 +20,6 @@ struct StereoConfig {
   Eigen::Vector3d volume_min{-1.5, -1.5, 0.02};
   Eigen::Vector3d volume_max{1.5, 2.0, 3.5};
   TrackerConfig tracker{};
-  // The detector sees the flight; the tip, which decides where and when the dart lands, leads
-  // it along the flight path by this much (default: the simulator's dart). The flight's path
-  // meets the board where the tip's does (to ~1 mm), but later by lead / speed.
-  double tip_lead_m = 0.14;
 };
 
 // One camera's contribution to a trigger. `usable` is false for missing/incomplete frames.
@@ -61,11 +57,8 @@ class StereoTracker {
   StereoConfig config_;
   TrajectoryManager manager_;
   std::array<Measurement3d, kMaxMeasurementsPerStep> measurements_{};
-  std::array<TrackPrediction, kMaxTrajectories> predictions_{};
   std::size_t measurement_count_ = 0;
   StereoStats stats_{};
-
-  std::span<const TrackPrediction> tip_impacts(std::span<const TrackPrediction> flight);
 };
 
 }  // namespace dartcatch::rt

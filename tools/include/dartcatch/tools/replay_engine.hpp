@@ -4,9 +4,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "dartcatch/drivers/error.hpp"
+#include "dartcatch/drivers/recording.hpp"
 #include "dartcatch/rt/stereo_tracker.hpp"
 #include "dartcatch/tools/pipeline_config.hpp"
 #include "dartcatch/tools/predictions.hpp"
@@ -26,7 +28,11 @@ struct ReplayCounts {
 struct ReplayResult {
   std::vector<PredictionRow> predictions;
   ReplayCounts counts;
+  std::vector<ImpactRow> impacts;  // the recording's true impacts (empty without impacts.csv)
 };
+
+// One line saying what the replay saw and produced, for the commands to print.
+std::string format_replay_counts(const ReplayResult& result);
 
 using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
 

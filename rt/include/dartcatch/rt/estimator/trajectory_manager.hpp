@@ -30,6 +30,11 @@ struct TrackerConfig {
   // Isotropic sigma (m) added to every measurement covariance: what triangulation does not
   // know about (the tail's wobble about the flight path, calibration error).
   double measurement_floor_m = 0.01;
+  // The tracked point is the flight; the tip, which decides where and when the dart lands,
+  // leads it along the flight path by this much (default: the simulator's dart). The flight's
+  // path meets the board where the tip's does (to ~1 mm), but later by lead / speed, so the
+  // predicted time of impact is moved earlier by that.
+  double tip_lead_m = 0.14;
 };
 
 inline constexpr std::size_t kMaxTrajectories = 16;
