@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "dartcatch/drivers/recording.hpp"
 #include "dartcatch/rt/detector/reference_detector.hpp"
@@ -30,8 +31,8 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
   ReplayCounts& counts = result.counts;
   // Frames by trigger sequence, per camera.
   std::vector<std::map<std::int64_t, const FrameRow*>> by_seq(rec.cameras.size());
-  std::map<std::int64_t, bool> trigger_seqs;
-  for (const TriggerRow& t : rec.triggers) trigger_seqs[t.seq] = true;
+  std::set<std::int64_t> trigger_seqs;
+  for (const TriggerRow& t : rec.triggers) trigger_seqs.insert(t.seq);
   for (std::size_t c = 0; c < rec.cameras.size(); ++c) {
     for (const FrameRow& f : rec.cameras[c].frames) {
       if (!trigger_seqs.contains(f.seq)) {
@@ -42,14 +43,12 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
     }
   }
 
-  std::vector<std::vector<rt::Candidate>> candidates(rec.cameras.size());
   std::vector<rt::CameraDetections> per_camera(rec.cameras.size());
   std::size_t done = 0;
   for (const TriggerRow& trigger : rec.triggers) {
     ++counts.triggers;
     for (std::size_t c = 0; c < rec.cameras.size(); ++c) {
       per_camera[c] = {};
-      candidates[c].clear();
       const auto it = by_seq[c].find(trigger.seq);
       if (it == by_seq[c].end()) {
         ++counts.frames_missing;
@@ -67,10 +66,10 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
       }
       auto image = load_frame(dir, rec.cameras[c], row);
       if (!image) return std::unexpected(image.error());
+      // One detector per camera, so its candidates stay valid until this camera's next frame.
       const auto found = detectors[c].detect(image->view());
-      candidates[c].assign(found.begin(), found.end());
       counts.detections += found.size();
-      per_camera[c] = {candidates[c], row.t_ns + rec.exposure_ns / 2, true};
+      per_camera[c] = {found, row.t_ns + rec.exposure_ns / 2, true};
     }
     for (const rt::TrackPrediction& p : tracker.process(trigger.t_ns, per_camera)) {
       result.predictions.push_back({trigger.t_ns, p.track_id, p.hit.xy.x(), p.hit.xy.y(), p.hit.covariance(0, 0),
