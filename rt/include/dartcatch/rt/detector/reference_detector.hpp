@@ -9,15 +9,10 @@
 #include "dartcatch/drivers/bayer_image.hpp"
 #include "dartcatch/rt/detector/candidate.hpp"
 #include "dartcatch/rt/detector/detector_config.hpp"
+#include "dartcatch/rt/detector/detector_stats.hpp"
+#include "dartcatch/drivers/sensor_window.hpp"
 
 namespace dartcatch::rt {
-
-struct DetectorStats {
-  int dart_pixels = 0;      // after classification
-  int filtered_pixels = 0;  // after the 3x3 filter
-  int regions = 0;          // leaf rectangles examined
-  bool truncated = false;   // more regions or candidates than capacity
-};
 
 class ReferenceDetector {
  public:
@@ -26,6 +21,10 @@ class ReferenceDetector {
   // Candidates of one mosaic window (full frame or ROI), best first; valid until the next call.
   // A window larger than the construction size yields no candidates and stats().truncated.
   std::span<const Candidate> detect(const BayerView& image);
+  // ROI mode: only the part of `window` (sensor coordinates) that `image` holds, clipped to it.
+  std::span<const Candidate> detect(const BayerView& image, const SensorWindow& window) {
+    return detect(crop(image, window));
+  }
   const DetectorStats& stats() const { return stats_; }
   const DetectorConfig& config() const { return config_; }
 
