@@ -20,6 +20,19 @@ inline int hue_numerator(const WindowColour& c, int max, int chroma) {
   return 240 * chroma + 60 * (c.r2 - c.g2);
 }
 
+// The colour thresholds clamped to where they still mean the same (docs/detector.md,
+// "Defaults"): hue ratios lie in [0, 360] and values in [0, 510], so a hue bound outside
+// [-1, 361] or a value bound outside [-1, 511] acts as those; clamping keeps every product
+// far from int overflow whatever the configuration says.
+inline DetectorConfig safe_colour_config(DetectorConfig cfg) {
+  cfg.hue_min_deg = std::clamp(cfg.hue_min_deg, -1, 361);
+  cfg.hue_max_deg = std::clamp(cfg.hue_max_deg, -1, 361);
+  cfg.value_min = std::clamp(cfg.value_min, -1, 511);
+  cfg.value_max = std::clamp(cfg.value_max, -1, 511);
+  cfg.chroma_min = std::clamp(cfg.chroma_min, 0, 511);
+  return cfg;
+}
+
 inline bool is_dart_colour(const WindowColour& c, const DetectorConfig& cfg) {
   const int max = std::max({c.r2, c.g2, c.b2});
   const int min = std::min({c.r2, c.g2, c.b2});

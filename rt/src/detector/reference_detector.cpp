@@ -1,9 +1,10 @@
 // Constructor, the per-frame driver and the per-pixel stages (colour plane, 3x3 filter,
-// integral image). The rectangle search and the scoring live in their own files.
+// integral image) in plain C++. Steps 6-9 are the shared CandidateSearch.
 #include "dartcatch/rt/detector/reference_detector.hpp"
 
 #include <algorithm>
 
+#include "detector/candidate_search.hpp"
 #include "detector/dart_colour.hpp"
 
 namespace dartcatch::rt {
@@ -16,29 +17,52 @@ std::size_t area(int w, int h) {
 
 }  // namespace
 
+// The reference's view of its planes for the shared candidate search.
+class ReferencePlane {
+ public:
+  ReferencePlane(const std::uint8_t* filtered, const std::int32_t* integral, int w, int h)
+      : filtered_(filtered), integral_(integral), w_(w), h_(h) {}
+  int width() const { return w_; }
+  int height() const { return h_; }
+  int count(const detail::PlaneRect& r) const {
+    const std::size_t stride = static_cast<std::size_t>(w_) + 1;
+    auto at = [&](int x, int y) { return integral_[static_cast<std::size_t>(y) * stride + x]; };
+    return at(r.x1, r.y1) - at(r.x0, r.y1) - at(r.x1, r.y0) + at(r.x0, r.y0);
+  }
+  template <class F>
+  void for_each_filtered(int j, int x0, int x1, F&& f) const {
+    const std::uint8_t* row = filtered_ + static_cast<std::ptrdiff_t>(j) * w_;
+    for (int i = x0; i < x1; ++i) {
+      if (row[i] != 0) f(i);
+    }
+  }
+
+ private:
+  const std::uint8_t* filtered_;
+  const std::int32_t* integral_;
+  int w_, h_;
+};
+
+static_assert(ReferenceDetector::kMaxLeaves == detail::CandidateSearch::kMaxLeaves);
+static_assert(ReferenceDetector::kMaxStack == detail::CandidateSearch::kMaxStack);
+
 ReferenceDetector::ReferenceDetector(const DetectorConfig& config, int max_width, int max_height)
     : config_(config),
-      // A leaf side below 1 or a pixel floor below 1 would make the search degenerate (no
-      // leaves, or every empty rectangle a leaf); clamping keeps detect() total.
-      leaf_size_(std::max(config.leaf_size, 1)),
-      min_pixels_(std::max(config.min_pixels, 1)),
-      max_candidates_(std::clamp(config.max_candidates, 0, kMaxLeaves)),
+      colour_(detail::safe_colour_config(config)),
       max_width_(std::max(max_width, 0)),
       max_height_(std::max(max_height, 0)),
       mask_(area(max_width_ - 1, max_height_ - 1), 0),
       filtered_(area(max_width_ - 1, max_height_ - 1), 0),
       integral_(area(max_width_, max_height_), 0),
-      candidates_(static_cast<std::size_t>(max_candidates_)),
-      stack_(kMaxStack),
-      leaves_(kMaxLeaves),
-      group_(kMaxLeaves, 0),
-      group_box_(kMaxLeaves),
-      scored_(kMaxLeaves) {}
+      search_(std::make_unique<detail::CandidateSearch>(config)) {}
+
+ReferenceDetector::~ReferenceDetector() = default;
+ReferenceDetector::ReferenceDetector(ReferenceDetector&&) noexcept = default;
+ReferenceDetector& ReferenceDetector::operator=(ReferenceDetector&&) noexcept = default;
 
 std::span<const Candidate> ReferenceDetector::detect(const BayerView& image) {
   stats_ = DetectorStats{};
-  candidate_count_ = 0;
-  leaf_count_ = 0;
+  search_->clear();
   plane_w_ = 0;
   plane_h_ = 0;
   if (image.width > max_width_ || image.height > max_height_) {
@@ -52,16 +76,8 @@ std::span<const Candidate> ReferenceDetector::detect(const BayerView& image) {
   classify(image);
   filter_3x3();
   build_integral();
-  split_into_leaves();
-  stats_.regions = leaf_count_;
-
-  const int groups = group_leaves();
-  int scored = 0;
-  for (int g = 0; g < groups; ++g) {
-    if (score_region(group_box_[g], image.offset_x, image.offset_y, scored_[scored])) ++scored;
-  }
-  order_candidates(scored);
-  return {candidates_.data(), candidate_count_};
+  const ReferencePlane plane(filtered_.data(), integral_.data(), plane_w_, plane_h_);
+  return search_->run(plane, image.offset_x, image.offset_y, stats_);
 }
 
 void ReferenceDetector::classify(const BayerView& image) {
@@ -79,7 +95,7 @@ void ReferenceDetector::classify(const BayerView& image) {
           r_row[i + 1 - px] + b_row[i + px],
           2 * b_row[i + 1 - px],
       };
-      const bool dart = detail::is_dart_colour(c, config_);
+      const bool dart = detail::is_dart_colour(c, colour_);
       out[i] = dart ? 1 : 0;
       count += dart ? 1 : 0;
     }
@@ -124,12 +140,6 @@ void ReferenceDetector::build_integral() {
       here[i + 1] = above[i + 1] + row_sum;
     }
   }
-}
-
-int ReferenceDetector::count(const Rect& r) const {
-  const std::size_t stride = static_cast<std::size_t>(plane_w_) + 1;
-  auto at = [&](int x, int y) { return integral_[static_cast<std::size_t>(y) * stride + x]; };
-  return at(r.x1, r.y1) - at(r.x0, r.y1) - at(r.x1, r.y0) + at(r.x0, r.y0);
 }
 
 }  // namespace dartcatch::rt

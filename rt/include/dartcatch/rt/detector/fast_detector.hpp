@@ -21,6 +21,7 @@ namespace dartcatch::rt {
 namespace detail {
 class CandidateSearch;
 struct RowKernels;
+struct ColourThresholds;
 }  // namespace detail
 
 class FastDetector {
@@ -62,6 +63,8 @@ class FastDetector {
   DetectorConfig config_;
   KernelLevel level_;
   const detail::RowKernels* kernels_;
+  std::unique_ptr<detail::ColourThresholds> thresholds_;
+  int min_neighbours_ = 0;
   int max_width_, max_height_;
   int plane_w_ = 0, plane_h_ = 0;
   std::size_t words_per_row_ = 0;

@@ -3,6 +3,7 @@
 // for bit. One instance per worker thread; buffers are sized at construction, detect() does not
 // allocate.
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -14,9 +15,16 @@
 
 namespace dartcatch::rt {
 
+namespace detail {
+class CandidateSearch;
+}
+
 class ReferenceDetector {
  public:
   ReferenceDetector(const DetectorConfig& config, int max_width, int max_height);
+  ~ReferenceDetector();
+  ReferenceDetector(ReferenceDetector&&) noexcept;
+  ReferenceDetector& operator=(ReferenceDetector&&) noexcept;
 
   // Candidates of one mosaic window (full frame or ROI), best first; valid until the next call.
   // A window larger than the construction size yields no candidates and stats().truncated.
@@ -46,46 +54,21 @@ class ReferenceDetector {
   }
 
  private:
-  // Half-open plane rectangle [x0,x1) x [y0,y1).
-  struct Rect { int x0, y0, x1, y1; };
-  // A group's candidate before ordering; the mean tie index and the region drive suppression.
-  struct Scored {
-    Candidate candidate;
-    double mean_i, mean_j;
-    Rect region;
-  };
-
   std::size_t plane_size() const { return static_cast<std::size_t>(plane_w_) * plane_h_; }
 
   void classify(const BayerView& image);
   void filter_3x3();
   void build_integral();
-  int count(const Rect& r) const;
-  Rect tight_box(const Rect& r) const;
-  void split_into_leaves();
-  int group_leaves();
-  bool score_region(const Rect& region, int offset_x, int offset_y, Scored& out) const;
-  void order_candidates(int scored_count);
 
   DetectorConfig config_;
-  int leaf_size_ = 16;    // config values made safe once (docs/detector.md, "Defaults")
-  int min_pixels_ = 1;
-  int max_candidates_ = 0;
+  DetectorConfig colour_;  // config_ with the colour thresholds made safe (docs/detector.md)
   int max_width_, max_height_;
   int plane_w_ = 0, plane_h_ = 0;
   std::vector<std::uint8_t> mask_;
   std::vector<std::uint8_t> filtered_;
   std::vector<std::int32_t> integral_;
-  std::vector<Candidate> candidates_;
-  std::size_t candidate_count_ = 0;
   DetectorStats stats_{};
-  // Scratch for the rectangle search, grouping and ordering (fixed capacity).
-  std::vector<Rect> stack_;
-  std::vector<Rect> leaves_;
-  int leaf_count_ = 0;
-  std::vector<int> group_;       // union-find parent per leaf
-  std::vector<Rect> group_box_;  // bounding box per group
-  std::vector<Scored> scored_;   // one per group, sorted in place
+  std::unique_ptr<detail::CandidateSearch> search_;  // steps 6-9, shared with FastDetector
 };
 
 }  // namespace dartcatch::rt

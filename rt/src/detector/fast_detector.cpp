@@ -1,0 +1,172 @@
+// FastDetector: the per-pixel stages fused row by row through the level's row kernels, a
+// bit-packed filtered plane and an integral image holding only the rows that change; then the
+// shared candidate search (docs/detector.md, "The fast detector").
+#include "dartcatch/rt/detector/fast_detector.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include "detector/candidate_search.hpp"
+#include "detector/row_kernels.hpp"
+
+namespace dartcatch::rt {
+
+namespace {
+
+// Zero bytes kept before and after every mask row, so the 3x3 filter's vector loads at i - 1
+// and i + 1 never leave the row's buffer.
+constexpr std::size_t kMaskPad = 64;
+constexpr int kMaskSlots = 4;  // three rolling rows and one row of zeros
+
+std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
+
+}  // namespace
+
+// The fast detector's filtered plane for the shared candidate search.
+class FastPlane {
+ public:
+  FastPlane(const std::uint64_t* bits, std::size_t words_per_row, const std::int32_t* rows,
+            const std::int32_t* row_of, int w, int h)
+      : bits_(bits), words_per_row_(words_per_row), rows_(rows), row_of_(row_of), w_(w), h_(h) {}
+  int width() const { return w_; }
+  int height() const { return h_; }
+  int count(const detail::PlaneRect& r) const {
+    const std::int32_t* top = row(r.y0);
+    const std::int32_t* bottom = row(r.y1);
+    return bottom[r.x1] - bottom[r.x0] - top[r.x1] + top[r.x0];
+  }
+  template <class F>
+  void for_each_filtered(int j, int x0, int x1, F&& f) const {
+    const std::uint64_t* words = bits_ + static_cast<std::size_t>(j) * words_per_row_;
+    for (int w = x0 >> 6; w <= (x1 - 1) >> 6; ++w) {
+      std::uint64_t word = words[w];
+      const int base = w * 64;
+      if (base < x0) word &= ~0ull << (x0 - base);
+      if (x1 - base < 64) word &= (1ull << (x1 - base)) - 1;
+      while (word != 0) {
+        f(base + std::countr_zero(word));
+        word &= word - 1;
+      }
+    }
+  }
+
+ private:
+  const std::int32_t* row(int y) const {
+    return rows_ + static_cast<std::size_t>(row_of_[y]) * static_cast<std::size_t>(w_ + 1);
+  }
+  const std::uint64_t* bits_;
+  std::size_t words_per_row_;
+  const std::int32_t* rows_;
+  const std::int32_t* row_of_;
+  int w_, h_;
+};
+
+FastDetector::FastDetector(const DetectorConfig& config, int max_width, int max_height, KernelLevel level)
+    : config_(config),
+      level_(kernel_level_runs_here(level) ? level : best_kernel_level()),
+      kernels_(&detail::row_kernels_for(level_)),
+      max_width_(std::max(max_width, 0)),
+      max_height_(std::max(max_height, 0)),
+      search_(std::make_unique<detail::CandidateSearch>(config)) {
+  const std::size_t plane_w = static_cast<std::size_t>(std::max(max_width_ - 1, 0));
+  const std::size_t plane_h = static_cast<std::size_t>(std::max(max_height_ - 1, 0));
+  mask_stride_ = kMaskPad + round_up(plane_w + kMaskPad, kMaskPad) + kMaskPad;
+  mask_rows_.assign(mask_stride_ * kMaskSlots, 0);
+  filtered_bits_.assign(std::max<std::size_t>(plane_h * ((plane_w + 63) / 64), 1), 0);
+  integral_rows_.assign((plane_h + 1) * (plane_w + 1), 0);
+  row_of_.assign(plane_h + 1, 0);
+  thresholds_ = std::make_unique<detail::ColourThresholds>(detail::make_colour_thresholds(config));
+  // The filter compares a 0..9 count: "at least k" for k <= 0 keeps every dart pixel, k >= 10 none.
+  min_neighbours_ = std::clamp(config.min_neighbours, 0, 10);
+}
+
+FastDetector::~FastDetector() = default;
+FastDetector::FastDetector(FastDetector&&) noexcept = default;
+FastDetector& FastDetector::operator=(FastDetector&&) noexcept = default;
+
+std::span<const Candidate> FastDetector::detect(const BayerView& image) {
+  stats_ = DetectorStats{};
+  search_->clear();
+  plane_w_ = 0;
+  plane_h_ = 0;
+  words_per_row_ = 0;
+  if (image.width > max_width_ || image.height > max_height_) {
+    stats_.truncated = true;
+    return {};
+  }
+  if (image.width < 2 || image.height < 2 || image.data == nullptr) return {};
+  plane_w_ = image.width - 1;
+  plane_h_ = image.height - 1;
+  words_per_row_ = (static_cast<std::size_t>(plane_w_) + 63) / 64;
+
+  run_pixel_stages(image);
+  const FastPlane plane(filtered_bits_.data(), words_per_row_, integral_rows_.data(), row_of_.data(),
+                        plane_w_, plane_h_);
+  return search_->run(plane, image.offset_x, image.offset_y, stats_);
+}
+
+void FastDetector::run_pixel_stages(const BayerView& image) {
+  auto slot = [this](int k) { return mask_rows_.data() + static_cast<std::size_t>(k) * mask_stride_ + kMaskPad; };
+  const std::uint8_t* zero_row = slot(kMaskSlots - 1);
+  const int x_parity = image.offset_x & 1;
+  int dart = 0;
+  auto classify = [&](int j) {
+    // Which window row holds R depends on the SENSOR row parity, so any offset works.
+    const int py = (j + image.offset_y) & 1;
+    kernels_->classify_row(image.row(j + py), image.row(j + 1 - py), plane_w_, x_parity,
+                                   *thresholds_, slot(j % 3));
+  };
+
+  // Integral row 0 is all zeros; rows without filtered pixels share the row above them.
+  std::fill_n(integral_rows_.begin(), plane_w_ + 1, 0);
+  stored_rows_ = 1;
+  row_of_[0] = 0;
+
+  int filtered = 0;
+  classify(0);
+  if (plane_h_ > 1) classify(1);
+  for (int j = 0; j < plane_h_; ++j) {
+    const std::uint8_t* above = j > 0 ? slot((j - 1) % 3) : zero_row;
+    const std::uint8_t* below = j + 1 < plane_h_ ? slot((j + 1) % 3) : zero_row;
+    const int kept = kernels_->filter_row(above, slot(j % 3), below, plane_w_, min_neighbours_,
+                                          filtered_bits_.data() + static_cast<std::size_t>(j) * words_per_row_, &dart);
+    filtered += kept;
+    if (kept > 0) {
+      append_integral_row(j);
+    } else {
+      row_of_[j + 1] = row_of_[j];
+    }
+    // Row j - 1's slot is free now: it takes row j + 2.
+    if (j + 2 < plane_h_) classify(j + 2);
+  }
+  stats_.dart_pixels = dart;
+  stats_.filtered_pixels = filtered;
+}
+
+void FastDetector::append_integral_row(int j) {
+  const std::size_t stride = static_cast<std::size_t>(plane_w_) + 1;
+  const std::int32_t* above = integral_rows_.data() + static_cast<std::size_t>(row_of_[j]) * stride;
+  std::int32_t* here = integral_rows_.data() + static_cast<std::size_t>(stored_rows_) * stride;
+  row_of_[j + 1] = stored_rows_++;
+  const std::uint64_t* words = filtered_bits_.data() + static_cast<std::size_t>(j) * words_per_row_;
+  // here[x] = above[x] + (filtered pixels of row j in [0, x)); the run is constant across empty
+  // words, which a filtered plane mostly has.
+  here[0] = above[0];
+  std::int32_t run = 0;
+  for (std::size_t w = 0; w < words_per_row_; ++w) {
+    const int base = static_cast<int>(w) * 64;
+    const int end = std::min(base + 64, plane_w_);
+    std::uint64_t word = words[w];
+    if (word == 0) {
+      for (int x = base; x < end; ++x) here[x + 1] = above[x + 1] + run;
+      continue;
+    }
+    for (int x = base; x < end; ++x, word >>= 1) {
+      run += static_cast<std::int32_t>(word & 1u);
+      here[x + 1] = above[x + 1] + run;
+    }
+  }
+}
+
+}  // namespace dartcatch::rt

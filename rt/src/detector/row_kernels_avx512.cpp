@@ -1,0 +1,208 @@
+// AVX-512 (F, BW, VL) row kernels. Compiled with -mavx512f -mavx512bw -mavx512vl -mbmi2
+// -mpopcnt; called only when the CPU has them (kernel_level.cpp). Everything here is in an
+// anonymous namespace and uses no inline library code, so nothing compiled for AVX-512 can be
+// shared with code that runs on other CPUs.
+#include <immintrin.h>
+
+#include <cstdint>
+
+#include "detector/row_kernels.hpp"
+
+namespace dartcatch::rt::detail {
+
+namespace {
+
+// Pixels per iteration: 32 16-bit lanes for the even columns and 32 for the odd ones.
+constexpr int kStep = 64;
+
+struct Vectors {
+  __m512i value_min, value_max, chroma_min, sixty;
+  __m512i lo[kSectorCount], hi[kSectorCount];
+  bool enabled[kSectorCount];
+};
+
+[[gnu::always_inline]] inline Vectors broadcast(const ColourThresholds& t) {
+  Vectors v;
+  v.value_min = _mm512_set1_epi16(t.value_min);
+  v.value_max = _mm512_set1_epi16(t.value_max);
+  v.chroma_min = _mm512_set1_epi16(t.chroma_min);
+  v.sixty = _mm512_set1_epi16(60);
+  for (int s = 0; s < kSectorCount; ++s) {
+    v.lo[s] = _mm512_set1_epi16(t.lo[s]);
+    v.hi[s] = _mm512_set1_epi16(t.hi[s]);
+    v.enabled[s] = t.enabled[s];
+  }
+  return v;
+}
+
+// lo*C < 60 d < hi*C in the lanes of `in`.
+[[gnu::always_inline]] inline __mmask32 hue_test(__mmask32 in, __m512i d, __m512i chroma, __m512i lo,
+                                                 __m512i hi, __m512i sixty) {
+  const __m512i d60 = _mm512_mullo_epi16(d, sixty);
+  const __mmask32 above = _mm512_mask_cmplt_epi16_mask(in, _mm512_mullo_epi16(lo, chroma), d60);
+  return _mm512_mask_cmplt_epi16_mask(above, d60, _mm512_mullo_epi16(hi, chroma));
+}
+
+// The criterion for 32 windows given their doubled channels (row_kernels.hpp, ColourForm).
+// `valued`: lanes whose B2 passes the value window, computed once for the even and odd pixels
+// that share a B (only used by the blue forms, where M = B2).
+template <ColourForm kForm>
+[[gnu::always_inline]] inline __mmask32 classify32(__m512i r2, __m512i g2, __m512i b2, __mmask32 valued,
+                                                   const Vectors& v) {
+  if constexpr (kForm == ColourForm::blue_low_red) {
+    const __m512i chroma = _mm512_sub_epi16(b2, r2);
+    __mmask32 in = _mm512_mask_cmpge_epi16_mask(valued, b2, g2);
+    in = _mm512_mask_cmpge_epi16_mask(in, chroma, v.chroma_min);
+    return hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+  } else if constexpr (kForm == ColourForm::blue_low_green) {
+    const __m512i chroma = _mm512_sub_epi16(b2, g2);
+    __mmask32 in = _mm512_mask_cmpge_epi16_mask(valued, b2, r2);
+    in = _mm512_mask_cmpge_epi16_mask(in, chroma, v.chroma_min);
+    return hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+  } else if constexpr (kForm == ColourForm::blue_only) {
+    const __m512i chroma = _mm512_sub_epi16(b2, _mm512_min_epi16(r2, g2));
+    __mmask32 in = _mm512_mask_cmpge_epi16_mask(valued, b2, _mm512_max_epi16(r2, g2));
+    in = _mm512_mask_cmpge_epi16_mask(in, chroma, v.chroma_min);
+    return hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+  } else {
+    const __m512i max = _mm512_max_epi16(_mm512_max_epi16(r2, g2), b2);
+    const __m512i min = _mm512_min_epi16(_mm512_min_epi16(r2, g2), b2);
+    const __m512i chroma = _mm512_sub_epi16(max, min);
+    __mmask32 base = _mm512_cmpgt_epi16_mask(max, v.value_min);
+    base = _mm512_mask_cmplt_epi16_mask(base, max, v.value_max);
+    base = _mm512_mask_cmpge_epi16_mask(base, chroma, v.chroma_min);
+    __mmask32 dart = 0;
+    if (v.enabled[kSectorB]) {
+      const __mmask32 in = _mm512_mask_cmpeq_epi16_mask(base, max, b2);
+      dart |= hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    }
+    if (v.enabled[kSectorG]) {
+      const __mmask32 in = _mm512_mask_cmpeq_epi16_mask(base, max, g2);
+      dart |= hue_test(in, _mm512_sub_epi16(b2, r2), chroma, v.lo[kSectorG], v.hi[kSectorG], v.sixty);
+    }
+    if (v.enabled[kSectorR0] || v.enabled[kSectorR360]) {
+      const __mmask32 in = _mm512_mask_cmpeq_epi16_mask(base, max, r2);
+      const __m512i d = _mm512_sub_epi16(g2, b2);
+      const __mmask32 negative = _mm512_cmplt_epi16_mask(d, _mm512_setzero_si512());
+      if (v.enabled[kSectorR0]) {
+        dart |= hue_test(static_cast<__mmask32>(in & ~negative), d, chroma, v.lo[kSectorR0],
+                         v.hi[kSectorR0], v.sixty);
+      }
+      if (v.enabled[kSectorR360]) {
+        dart |= hue_test(static_cast<__mmask32>(in & negative), d, chroma, v.lo[kSectorR360],
+                         v.hi[kSectorR360], v.sixty);
+      }
+    }
+    return dart;
+  }
+}
+
+// 64 plane pixels starting at an even-parity column, stored as 0/1 bytes. A 16-bit word k of the
+// R row holds (R, G) of columns 2k, 2k+1 and of the B row (G, B): even pixel 2k takes R_k,
+// G_k + G'_k, B_k; odd pixel 2k+1 takes R_{k+1}, G_k + G'_{k+1}, B_k. Reads r and b at [0, 66).
+// `columns` < 66 reads only the first `columns` bytes (masked loads do not fault on the bytes
+// they skip), so the row's last pixels need no copy.
+template <ColourForm kForm, bool kTail = false>
+[[gnu::always_inline]] inline void classify64(const std::uint8_t* r, const std::uint8_t* b, const Vectors& v,
+                                              std::uint8_t* out, int columns = 66) {
+  const __m512i low = _mm512_set1_epi16(0x00FF);
+  __m512i r_words, r_next, b_words, b_next;
+  if constexpr (kTail) {
+    const __mmask64 first = columns >= 64 ? ~0ull : (1ull << columns) - 1;
+    const __mmask64 next = columns - 2 >= 64 ? ~0ull : columns <= 2 ? 0ull : (1ull << (columns - 2)) - 1;
+    r_words = _mm512_maskz_loadu_epi8(first, r);
+    r_next = _mm512_maskz_loadu_epi8(next, r + 2);
+    b_words = _mm512_maskz_loadu_epi8(first, b);
+    b_next = _mm512_maskz_loadu_epi8(next, b + 2);
+  } else {
+    r_words = _mm512_loadu_si512(r);
+    r_next = _mm512_loadu_si512(r + 2);
+    b_words = _mm512_loadu_si512(b);
+    b_next = _mm512_loadu_si512(b + 2);
+  }
+  const __m512i red = _mm512_and_si512(r_words, low);
+  const __m512i green_r = _mm512_srli_epi16(r_words, 8);
+  const __m512i green_b = _mm512_and_si512(b_words, low);
+  const __m512i blue = _mm512_srli_epi16(b_words, 8);
+  const __m512i red_next = _mm512_and_si512(r_next, low);
+  const __m512i green_b_next = _mm512_and_si512(b_next, low);
+  const __m512i b2 = _mm512_add_epi16(blue, blue);
+  __mmask32 valued = ~0u;
+  if constexpr (kForm != ColourForm::general) {
+    valued = _mm512_mask_cmplt_epi16_mask(_mm512_cmpgt_epi16_mask(b2, v.value_min), b2, v.value_max);
+  }
+  const __mmask32 even =
+      classify32<kForm>(_mm512_add_epi16(red, red), _mm512_add_epi16(green_r, green_b), b2, valued, v);
+  const __mmask32 odd = classify32<kForm>(_mm512_add_epi16(red_next, red_next),
+                                          _mm512_add_epi16(green_r, green_b_next), b2, valued, v);
+  // Even pixels are the low byte of each word, odd ones the high byte.
+  _mm512_storeu_si512(out, _mm512_or_si512(_mm512_maskz_mov_epi16(even, _mm512_set1_epi16(0x0001)),
+                                           _mm512_maskz_mov_epi16(odd, _mm512_set1_epi16(0x0100))));
+}
+
+// One function per form, not inlined into classify_row, so each loop keeps its constants in
+// registers (inlined together, the four loops shared one frame and spilled them).
+template <ColourForm kForm>
+[[gnu::noinline]] void classify_from(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int i,
+                                     const ColourThresholds& t, std::uint8_t* out) {
+  const Vectors v = broadcast(t);
+  // The vector body reads columns [i, i + 66): it runs while that stays inside [0, n].
+  for (; i + kStep + 1 <= n; i += kStep) classify64<kForm>(r_row + i, b_row + i, v, out + i);
+  // The last pixels: the lanes past the row compute garbage that the caller's final zero
+  // store overwrites.
+  if (i < n) classify64<kForm, true>(r_row + i, b_row + i, v, out + i, n + 1 - i);
+}
+
+void classify_row(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
+                  const ColourThresholds& t, std::uint8_t* out) {
+  int i = 0;
+  if (x_parity != 0) {
+    // Pixel 0 sits at an odd sensor column; from pixel 1 on the columns pair up as even/odd.
+    scalar_row_kernels().classify_row(r_row, b_row, 1, 1, t, out);
+    i = 1;
+  }
+  switch (t.form) {
+    case ColourForm::blue_low_red: classify_from<ColourForm::blue_low_red>(r_row, b_row, n, i, t, out); break;
+    case ColourForm::blue_low_green: classify_from<ColourForm::blue_low_green>(r_row, b_row, n, i, t, out); break;
+    case ColourForm::blue_only: classify_from<ColourForm::blue_only>(r_row, b_row, n, i, t, out); break;
+    case ColourForm::general: classify_from<ColourForm::general>(r_row, b_row, n, i, t, out); break;
+  }
+  _mm512_storeu_si512(out + n, _mm512_setzero_si512());
+}
+
+int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, int n,
+               int min_neighbours, std::uint64_t* bits, int* dart_pixels) {
+  const __m512i need = _mm512_set1_epi8(static_cast<char>(min_neighbours));
+  int kept = 0, dart_count = 0;
+  for (int i = 0, word = 0; i < n; i += 64, ++word) {
+    const __m512i centre = _mm512_loadu_si512(here + i);
+    // Beyond n every byte is zero, so the centre test also clears the bits past the row.
+    const __mmask64 dart = _mm512_test_epi8_mask(centre, centre);
+    if (dart == 0) {
+      bits[word] = 0;  // nothing to keep: most of a frame
+      continue;
+    }
+    __m512i sum = _mm512_add_epi8(_mm512_loadu_si512(above + i - 1), _mm512_loadu_si512(above + i));
+    sum = _mm512_add_epi8(sum, _mm512_loadu_si512(above + i + 1));
+    sum = _mm512_add_epi8(sum, _mm512_loadu_si512(here + i - 1));
+    sum = _mm512_add_epi8(sum, centre);
+    sum = _mm512_add_epi8(sum, _mm512_loadu_si512(here + i + 1));
+    sum = _mm512_add_epi8(sum, _mm512_loadu_si512(below + i - 1));
+    sum = _mm512_add_epi8(sum, _mm512_loadu_si512(below + i));
+    sum = _mm512_add_epi8(sum, _mm512_loadu_si512(below + i + 1));
+    const __mmask64 keep = _mm512_mask_cmpge_epu8_mask(dart, sum, need);
+    bits[word] = keep;
+    kept += static_cast<int>(_mm_popcnt_u64(keep));
+    dart_count += static_cast<int>(_mm_popcnt_u64(dart));
+  }
+  *dart_pixels += dart_count;
+  return kept;
+}
+
+constexpr RowKernels kAvx512{classify_row, filter_row};
+
+}  // namespace
+
+const RowKernels* avx512_row_kernels() { return &kAvx512; }
+
+}  // namespace dartcatch::rt::detail
