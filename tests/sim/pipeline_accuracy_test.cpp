@@ -22,15 +22,31 @@ struct TempDir {
   }
 };
 
-TEST(Pipeline, FriendlySceneMeetsTheAccuracyGoals) {
-  TempDir dir;
-  sim::SceneConfig scene;
-  scene.throws = 50;
-  scene.seed = 4242;
-  scene.fps = 50.0;
-  scene.wobble_max_deg = 5.0;
-  ASSERT_TRUE(sim::write_scene_recording(dir.path, scene));
-  const auto result = tools::replay_recording(dir.path, tools::PipelineConfig{});
+// One recording for the suite: rendering 50 throws is most of the test's time.
+class Pipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    sim::SceneConfig scene;
+    scene.throws = 50;
+    scene.seed = 4242;
+    scene.fps = 50.0;
+    scene.wobble_max_deg = 5.0;
+    written_ = sim::write_scene_recording(dir_->path, scene).has_value();
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static TempDir* dir_;
+  static bool written_;
+};
+TempDir* Pipeline::dir_ = nullptr;
+bool Pipeline::written_ = false;
+
+TEST_F(Pipeline, FriendlySceneMeetsTheAccuracyGoals) {
+  ASSERT_TRUE(written_);
+  const auto result = tools::replay_recording(dir_->path, tools::PipelineConfig{});
   ASSERT_TRUE(result) << result.error().message;
   ASSERT_EQ(result->impacts.size(), 50u);
   const tools::Evaluation ev = tools::evaluate(result->impacts, result->predictions);
@@ -40,6 +56,24 @@ TEST(Pipeline, FriendlySceneMeetsTheAccuracyGoals) {
   EXPECT_LE(s.last_error_cm.median, 1.0);
   EXPECT_LE(s.last_error_cm.p90, 2.0);
   EXPECT_GE(s.first_lead_ms.median, 150.0);
+}
+
+// The fast detector replaced the reference in replay: the predictions, and so every accuracy
+// figure, must be exactly the reference's.
+TEST_F(Pipeline, FastDetectorGivesExactlyTheReferencePredictions) {
+  ASSERT_TRUE(written_);
+  tools::PipelineConfig reference_config;
+  reference_config.detector_implementation = rt::DetectorImplementation::reference;
+  const auto reference = tools::replay_recording(dir_->path, reference_config);
+  const auto fast = tools::replay_recording(dir_->path, tools::PipelineConfig{});
+  ASSERT_TRUE(reference && fast);
+  EXPECT_EQ(reference->detector, "reference");
+  EXPECT_NE(fast->detector, "reference");
+  std::printf("reference vs %s: %zu predictions, %llu candidates\n", fast->detector.c_str(),
+              fast->predictions.size(), static_cast<unsigned long long>(fast->counts.detections));
+  EXPECT_EQ(reference->counts.detections, fast->counts.detections);
+  ASSERT_FALSE(reference->predictions.empty());
+  EXPECT_TRUE(reference->predictions == fast->predictions);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "cli_args.hpp"
+#include "detector_option.hpp"
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "dartcatch/tools/commands.hpp"
 #include "dartcatch/tools/evaluation.hpp"
@@ -15,7 +16,8 @@
 namespace dartcatch::tools {
 
 namespace {
-int run_scene(const std::filesystem::path& out, const std::string& name, const sim::SceneConfig& scene) {
+int run_scene(const std::filesystem::path& out, const std::string& name, const sim::SceneConfig& scene,
+              const PipelineConfig& pipeline) {
   const std::filesystem::path dir = out / name;
   std::printf("\n== %s scene: %d throws, %.0f fps, wobble up to %.0f deg, seed %llu ==\n", name.c_str(), scene.throws,
               scene.fps, scene.wobble_max_deg, static_cast<unsigned long long>(scene.seed));
@@ -28,7 +30,7 @@ int run_scene(const std::filesystem::path& out, const std::string& name, const s
     return 1;
   }
   Progress replay_progress("replay " + name + ": triggers");
-  auto result = replay_recording(dir, PipelineConfig{}, std::ref(replay_progress));
+  auto result = replay_recording(dir, pipeline, std::ref(replay_progress));
   if (!result) {
     std::fprintf(stderr, "dartcatch demo: %s\n", result.error().message.c_str());
     return 1;
@@ -56,7 +58,7 @@ int run_scene(const std::filesystem::path& out, const std::string& name, const s
 }  // namespace
 
 int run_demo(Args args) {
-  std::string out = "dartcatch-demo";
+  std::string out = "dartcatch-demo", detector = "best";
   int throws = 20;
   std::uint64_t seed = 2009;
   double friendly_wobble = 5.0, wobbly_wobble = 30.0, fps = 50.0;
@@ -70,7 +72,10 @@ int run_demo(Args args) {
   parser.option("fps", &fps, "frame rate");
   parser.option("friendly-wobble", &friendly_wobble, "wobble bound of the friendly scene, degrees");
   parser.option("wobbly-wobble", &wobbly_wobble, "wobble bound of the wobbly scene, degrees");
+  add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
+  PipelineConfig pipeline;
+  if (!apply_detector_option(detector, "dartcatch demo", pipeline)) return 2;
   if (throws < 1 || throws > 1000) {
     std::fprintf(stderr, "dartcatch demo: --throws must be 1..1000\n");
     return 2;
@@ -95,8 +100,8 @@ int run_demo(Args args) {
     std::fprintf(stderr, "dartcatch demo: %s: %s\n", out.c_str(), ec.message().c_str());
     return 1;
   }
-  if (const int code = run_scene(out, "friendly", friendly); code != 0) return code;
-  return run_scene(out, "wobbly", wobbly);
+  if (const int code = run_scene(out, "friendly", friendly, pipeline); code != 0) return code;
+  return run_scene(out, "wobbly", wobbly, pipeline);
 }
 
 }  // namespace dartcatch::tools

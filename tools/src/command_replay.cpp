@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli_args.hpp"
+#include "detector_option.hpp"
 #include "dartcatch/tools/commands.hpp"
 #include "dartcatch/tools/replay_engine.hpp"
 #include "progress.hpp"
@@ -9,7 +10,7 @@
 namespace dartcatch::tools {
 
 int run_replay(Args args) {
-  std::string dir, predictions;
+  std::string dir, predictions, detector = "best";
   PipelineConfig config;
   ArgParser parser("dartcatch replay", "Runs the detector and tracker over a recording, trigger by trigger, and writes\n"
                                        "t_ns,track,x,y,cov_xx,cov_xy,cov_yy,t_impact_ns,n_meas per hit prediction.");
@@ -19,7 +20,9 @@ int run_replay(Args args) {
   parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3");
   parser.option("measurement-floor", &config.stereo.tracker.measurement_floor_m,
                 "sigma added to every 3D measurement, m");
+  add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
+  if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;
   if (predictions.empty()) {
     std::fprintf(stderr, "dartcatch replay: --predictions FILE is required (see dartcatch replay --help)\n");
     return 2;

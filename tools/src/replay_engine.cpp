@@ -5,7 +5,7 @@
 #include <set>
 
 #include "dartcatch/drivers/recording.hpp"
-#include "dartcatch/rt/detector/reference_detector.hpp"
+#include "dartcatch/rt/detector/detector.hpp"
 
 namespace dartcatch::tools {
 
@@ -24,10 +24,13 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
     max_h = std::max(max_h, cam.calibration.image_height);
   }
   rt::StereoTracker tracker(models, config.stereo);
-  std::vector<rt::ReferenceDetector> detectors;
-  for (std::size_t c = 0; c < rec.cameras.size(); ++c) detectors.emplace_back(config.detector, max_w, max_h);
+  std::vector<rt::Detector> detectors;
+  for (std::size_t c = 0; c < rec.cameras.size(); ++c) {
+    detectors.emplace_back(config.detector, max_w, max_h, config.detector_implementation);
+  }
 
   ReplayResult result;
+  result.detector = std::string(detectors.front().running());
   ReplayCounts& counts = result.counts;
   // Frames by trigger sequence, per camera.
   std::vector<std::map<std::int64_t, const FrameRow*>> by_seq(rec.cameras.size());
@@ -88,11 +91,12 @@ std::string format_replay_counts(const ReplayResult& result) {
   char line[320];
   std::snprintf(line, sizeof line,
                 "replayed %llu triggers: %llu frames, %llu incomplete, %llu missing, %llu without trigger; "
-                "%llu candidates, %llu 3D measurements, %zu predictions\n",
+                "%llu candidates (%s detector), %llu 3D measurements, %zu predictions\n",
                 static_cast<unsigned long long>(c.triggers), static_cast<unsigned long long>(c.frames),
                 static_cast<unsigned long long>(c.frames_incomplete), static_cast<unsigned long long>(c.frames_missing),
                 static_cast<unsigned long long>(c.frames_without_trigger),
-                static_cast<unsigned long long>(c.detections), static_cast<unsigned long long>(c.stereo.measurements),
+                static_cast<unsigned long long>(c.detections), result.detector.c_str(),
+                static_cast<unsigned long long>(c.stereo.measurements),
                 result.predictions.size());
   return line;
 }

@@ -21,6 +21,8 @@ struct PredictionRow {
   double cov_yy = 0.0;
   std::int64_t t_impact_ns = 0;
   int n_meas = 0;
+
+  friend bool operator==(const PredictionRow&, const PredictionRow&) = default;
 };
 
 inline constexpr const char* kPredictionsHeader = "t_ns,track,x,y,cov_xx,cov_xy,cov_yy,t_impact_ns,n_meas";

@@ -29,6 +29,7 @@ struct ReplayResult {
   std::vector<PredictionRow> predictions;
   ReplayCounts counts;
   std::vector<ImpactRow> impacts;  // the recording's true impacts (empty without impacts.csv)
+  std::string detector;            // the detector that ran ("avx512", "reference", ...)
 };
 
 // One line saying what the replay saw and produced, for the commands to print.
