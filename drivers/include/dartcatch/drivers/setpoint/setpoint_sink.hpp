@@ -1,0 +1,44 @@
+#pragma once
+// Where setpoints go: the simulated robot in-process, the CAN bus (issue 7). offer() is called
+// on the tracker's real-time thread: it never blocks, allocates or throws. A newer setpoint
+// replaces one still waiting — it never queues behind it.
+#include <atomic>
+#include <cstdint>
+#include <optional>
+
+#include "dartcatch/drivers/setpoint/setpoint.hpp"
+
+namespace dartcatch::setpoint {
+
+struct SinkCounters {
+  std::uint64_t offered = 0;   // setpoints handed to the sink
+  std::uint64_t replaced = 0;  // replaced by a newer one before being taken
+  std::uint64_t failed = 0;    // the backend refused them (bus off, ...)
+};
+
+class SetpointSink {
+ public:
+  virtual ~SetpointSink() = default;
+  virtual void offer(const Setpoint& setpoint) noexcept = 0;
+  virtual SinkCounters counters() const noexcept = 0;
+};
+
+// A latest-value mailbox for a consumer in the same process (the simulated robot's thread):
+// the writer never waits (seqlock); the reader takes the newest setpoint once.
+class InProcessSink final : public SetpointSink {
+ public:
+  void offer(const Setpoint& setpoint) noexcept override;
+  SinkCounters counters() const noexcept override;
+  // Consumer side: the newest setpoint not taken yet, if any.
+  std::optional<Setpoint> take() noexcept;
+
+ private:
+  // Implementation (setpoint/in_process_sink.cpp): a seqlock over a copy of the setpoint.
+  std::atomic<std::uint64_t> version_{0};    // odd while being written
+  std::atomic<std::uint64_t> taken_version_{0};
+  std::atomic<std::uint64_t> words_[sizeof(Setpoint) / 8]{};
+  std::atomic<std::uint64_t> offered_{0}, replaced_{0};
+  static_assert(sizeof(Setpoint) % 8 == 0);
+};
+
+}  // namespace dartcatch::setpoint

@@ -1,0 +1,58 @@
+#pragma once
+// A simulated camera with real-time behaviour: a "sensor" thread of its own (standing in for the
+// camera's hardware) waits for each trigger of a TriggerClock with absolute-time sleeps,
+// exposes, renders the scene's current window straight into the next queued buffer (partial
+// readout: only the window's pixels are produced), and delivers it when the transfer over the
+// simulated link would have finished. Fault injection: dropped, incomplete and late frames.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dartcatch/drivers/camera/camera.hpp"
+#include "dartcatch/drivers/sim/renderer.hpp"
+#include "dartcatch/drivers/sim/scene.hpp"
+#include "dartcatch/drivers/sim/trigger_clock.hpp"
+
+namespace dartcatch::sim {
+
+struct SimCameraConfig {
+  int camera = 0;                   // index into the renderer's rig
+  std::uint32_t queue_capacity = 16;   // buffers the camera can hold
+  double link_bits_per_s = 1e9;     // transfer time = bytes * 8 / rate after exposure end
+  std::int64_t first_sequence = 0;  // first trigger it exposes on
+  std::int64_t last_sequence = -1;  // last one (-1: until stop())
+  // Faults, per frame, deterministic from the scene seed, camera and sequence.
+  double drop_probability = 0.0;        // never delivered (counted as sensor_drops)
+  double incomplete_probability = 0.0;  // delivered with FrameStatus::incomplete
+  double late_probability = 0.0;        // delivered late_ns after it would have been
+  std::int64_t late_ns = 20'000'000;
+};
+
+class SimulatedCamera final : public camera::Camera {
+ public:
+  // `renderer`, `throws` and `clock` must outlive the camera; several cameras may share them
+  // (rendering is const and thread-safe).
+  SimulatedCamera(const Renderer& renderer, const std::vector<Throw>& throws, const TriggerClock& clock,
+                  const SceneConfig& scene, const SimCameraConfig& config);
+  ~SimulatedCamera() override;
+
+  const camera::CameraInfo& info() const override;
+  Result<void> start() override;
+  void stop() override;
+  bool queue_buffer(const camera::FrameBuffer& buffer) override;
+  std::optional<camera::CapturedFrame> wait_frame(std::int64_t timeout_ns) override;
+  std::optional<camera::FrameBuffer> take_back_buffer() override;
+  bool request_window(const SensorWindow& window) override;
+  camera::CameraCounters counters() const override;
+
+  // The sequence of the last trigger the sensor has finished with (delivered, dropped or lost),
+  // -1 before the first: lets a caller know when a finite run is over.
+  std::int64_t last_sequence_done() const;
+
+ private:
+  struct State;  // queues, counters, the sensor thread (sim_camera.cpp)
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace dartcatch::sim

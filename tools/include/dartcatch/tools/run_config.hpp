@@ -1,0 +1,51 @@
+#pragma once
+// What `dartcatch run` runs: backends, the simulated cell, the pipeline's stages and threads.
+// Read from a configuration file (docs/configuration.md); every key has a default, so no file
+// means the embedded default: a simulated stereo cell with a simulated robot.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "dartcatch/drivers/error.hpp"
+#include "dartcatch/drivers/sim/scene.hpp"
+#include "dartcatch/drivers/sim/sim_robot.hpp"
+#include "dartcatch/rt/pipeline/live_config.hpp"
+
+namespace dartcatch::tools {
+
+struct SimCellConfig {
+  sim::SceneConfig scene = default_live_scene();
+  double late_probability = 0.0;  // per frame: delivered late (tests the pairing wait)
+  std::int64_t late_ns = 20'000'000;
+  double link_bits_per_s = 1e9;
+
+  static sim::SceneConfig default_live_scene() {
+    sim::SceneConfig s;
+    s.fps = 100.0;
+    s.throws = 0;  // 0: as many as fit the run's duration
+    s.gap_between_throws_s = 1.0;
+    return s;
+  }
+};
+
+struct RunConfig {
+  std::string cameras = "sim";        // "sim" (the Aravis backend comes with issue 6)
+  std::string setpoints = "sim-robot";  // "sim-robot" (the CAN sink comes with issue 7)
+  double duration_s = 0.0;            // 0: until SIGINT/SIGTERM
+  SimCellConfig sim;
+  sim::RobotConfig robot;
+  rt::ThreadPlacement robot_thread{"dc-robot", 0, {}};
+  rt::LivePipelineConfig pipeline;
+  double status_interval_s = 1.0;     // live status line period
+};
+
+// Reads FILE over the defaults. Unknown keys, wrong types and out-of-range values are errors
+// naming the file, line and key.
+Result<RunConfig> load_run_config(const std::filesystem::path& file);
+// Checks a configuration however it was made (also used for the defaults and the command
+// line's overrides); the message names the key.
+Result<void> validate_run_config(const RunConfig& config);
+// The configuration as a file load_run_config reads back to the same values (for --print-config).
+std::string format_run_config(const RunConfig& config);
+
+}  // namespace dartcatch::tools
