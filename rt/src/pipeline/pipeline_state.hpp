@@ -1,0 +1,83 @@
+#pragma once
+// The live pipeline's shared state: what create() builds and the stage threads use. Each member
+// is written by one thread only (named in its comment) or is atomic.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "dartcatch/rt/detector/detector.hpp"
+#include "dartcatch/rt/pipeline/detection_message.hpp"
+#include "dartcatch/rt/pipeline/doorbell.hpp"
+#include "dartcatch/rt/pipeline/live_pipeline.hpp"
+#include "dartcatch/rt/pipeline/roi_predictor.hpp"
+#include "dartcatch/rt/runtime/hot_path.hpp"
+#include "dartcatch/rt/stereo_tracker.hpp"
+#include "dartcatch/shm/publisher.hpp"
+#include "dartcatch/shm/spsc_ring.hpp"
+#include "dartcatch/shm/subscriber.hpp"
+
+namespace dartcatch::rt {
+
+// An in-process single-producer single-consumer queue of detection messages (worker -> tracker).
+class MessageQueue {
+ public:
+  explicit MessageQueue(std::uint32_t capacity);
+  bool push(const DetectionMessage& m) noexcept { return ring_->try_push(m); }
+  bool pop(DetectionMessage& m) noexcept { return ring_->try_pop(m); }
+
+ private:
+  using Ring = shm::SpscRing<DetectionMessage>;
+  std::unique_ptr<std::byte[]> storage_;
+  Ring* ring_;
+};
+
+struct AtomicCounters {
+  std::atomic<std::uint64_t> frames_captured{0}, frames_incomplete{0}, frames_detected{0},
+      frames_lost_in_transport{0}, triggers_processed{0}, triggers_partial{0}, frames_late{0}, setpoints{0},
+      windowed_frames{0}, full_frames{0}, windowed_pixels{0}, full_pixels{0}, tracks_started{0};
+};
+
+struct LivePipeline::State {
+  LivePipelineConfig config;
+  std::vector<camera::Camera*> cameras;
+  std::vector<CameraModel> models;
+  setpoint::SetpointSink* sink = nullptr;
+  int camera_count = 0;
+  int worker_count = 0;
+
+  std::vector<shm::Publisher> publishers;                 // per camera; its capture thread
+  std::vector<std::vector<std::optional<shm::Loan>>> loans;  // per camera, by slot; its capture thread
+  std::vector<std::vector<shm::Subscriber>> subscribers;  // [worker][camera]; that worker
+  std::vector<Detector> detectors;                        // per worker; that worker
+  std::vector<std::unique_ptr<Doorbell>> worker_bells;    // rung by capture, waited by the worker
+  std::vector<std::unique_ptr<MessageQueue>> to_tracker;  // per worker
+  Doorbell tracker_bell;
+
+  std::unique_ptr<StereoTracker> tracker;  // tracker thread
+  std::unique_ptr<RoiPredictor> roi;       // tracker thread
+  std::unique_ptr<StereoPairing> pairing;  // tracker thread
+  StageLatencies latencies;                // tracker thread (read after stop)
+  std::atomic<std::uint64_t> live_p50_ns{0}, live_p99_ns{0};
+
+  AtomicCounters counters;
+  std::atomic<bool> running{false};
+  bool started = false;
+  std::vector<std::thread> threads;
+  std::mutex warnings_mutex;          // start-up only: the threads report their set-up
+  std::vector<std::string> warnings;  // from the threads' real-time set-up (before they run)
+  std::atomic<int> threads_ready{0};
+
+  void capture_loop(int camera);
+  void detector_loop(int worker);
+  void tracker_loop();
+  void note_warnings(const SetupOutcome& outcome);
+};
+
+// CLOCK_MONOTONIC now, ns (the cameras' time base).
+std::int64_t monotonic_ns() noexcept;
+
+}  // namespace dartcatch::rt

@@ -1,0 +1,159 @@
+// The tracker thread: pairs each trigger's frames (bounded wait), runs the stereo tracker in
+// trigger order, hands the best track's hit prediction to the setpoint sink, publishes the
+// latest state and the frame's stage times into shm, and tells each camera what to read next.
+#include <algorithm>
+
+#include "pipeline/pipeline_state.hpp"
+
+namespace dartcatch::rt {
+
+namespace {
+
+constexpr std::int64_t kWaitSliceNs = 5'000'000;
+
+const TrackPrediction* best_prediction(std::span<const TrackPrediction> predictions) {
+  const TrackPrediction* best = nullptr;
+  for (const TrackPrediction& p : predictions) {
+    if (best == nullptr || p.measurements > best->measurements) best = &p;
+  }
+  return best;
+}
+
+}  // namespace
+
+void LivePipeline::State::tracker_loop() {
+  note_warnings(place_this_thread(config.tracker));
+  std::array<CameraDetections, kMaxCameras> per_camera{};
+  std::array<RoiObservation, kMaxCameras> seen{};
+  std::array<SensorWindow, kMaxCameras> requested{};
+  std::int64_t previous_trigger_ns = 0, previous_sequence = -1, period_ns = 10'000'000;
+  std::uint32_t setpoint_sequence = 0;
+  std::uint64_t started_before = 0;
+  const auto cameras_n = static_cast<std::size_t>(camera_count);
+  threads_ready.fetch_add(1);
+  hot_path::mark_this_thread_hot();
+
+  while (running.load(std::memory_order_relaxed)) {
+    std::int64_t timeout = kWaitSliceNs;
+    if (const auto deadline = pairing->next_deadline()) timeout = std::clamp<std::int64_t>(*deadline - monotonic_ns(), 0, kWaitSliceNs);
+    if (timeout > 0) tracker_bell.wait(timeout);
+
+    std::int64_t now = monotonic_ns();
+    DetectionMessage message;
+    for (auto& queue : to_tracker) {
+      while (queue->pop(message)) pairing->add(message, now);
+    }
+    counters.frames_late.store(pairing->counters().late_frames_dropped, std::memory_order_relaxed);
+
+    while (const PairedTrigger* trigger = pairing->next_due(now)) {
+      std::int64_t last_complete = 0, last_detection = 0;
+      bool all_windowed = true;
+      for (std::size_t c = 0; c < cameras_n; ++c) {
+        const DetectionMessage& f = trigger->frames[c];
+        const bool present = trigger->present[c];
+        per_camera[c] = CameraDetections{};
+        seen[c] = RoiObservation{};
+        if (!present) {
+          all_windowed = false;
+          continue;
+        }
+        per_camera[c].candidates = {f.candidates.data(), static_cast<std::size_t>(f.candidate_count)};
+        per_camera[c].mid_exposure_ns = f.times.exposure_start_ns + f.exposure_ns / 2;
+        per_camera[c].usable = f.usable;
+        const bool windowed = f.window != roi->full_frame(static_cast<int>(c));
+        seen[c] = RoiObservation{f.usable, windowed, f.candidate_count > 0};
+        all_windowed = all_windowed && windowed;
+        (windowed ? counters.windowed_frames : counters.full_frames).fetch_add(1, std::memory_order_relaxed);
+        (windowed ? counters.windowed_pixels : counters.full_pixels).fetch_add(f.pixels, std::memory_order_relaxed);
+        last_complete = std::max(last_complete, f.times.frame_complete_ns);
+        last_detection = std::max(last_detection, f.times.detection_done_ns);
+        latencies.complete_to_detection.add(f.times.detection_done_ns - f.times.frame_complete_ns);
+      }
+
+      const auto predictions = tracker->process(trigger->trigger_ns, {per_camera.data(), cameras_n});
+      const std::int64_t tracker_done = monotonic_ns();
+      latencies.detection_to_track.add(tracker_done - last_detection);
+      const std::uint64_t started_total = tracker->trajectories().trajectories_started();
+      counters.tracks_started.fetch_add(started_total - started_before, std::memory_order_relaxed);
+      started_before = started_total;
+
+      std::int64_t setpoint_ns = 0;
+      if (const TrackPrediction* best = best_prediction(predictions)) {
+        setpoint::Setpoint sp;
+        sp.sequence = setpoint_sequence++;
+        sp.track_id = static_cast<std::uint32_t>(best->track_id);
+        sp.trigger_sequence = trigger->trigger_sequence;
+        sp.t_impact_ns = best->hit.t_impact_ns;
+        sp.x_m = best->hit.xy.x();
+        sp.y_m = best->hit.xy.y();
+        sp.cov_xx = best->hit.covariance(0, 0);
+        sp.cov_xy = best->hit.covariance(0, 1);
+        sp.cov_yy = best->hit.covariance(1, 1);
+        sp.made_ns = monotonic_ns();
+        sink->offer(sp);
+        setpoint_ns = monotonic_ns();
+        counters.setpoints.fetch_add(1, std::memory_order_relaxed);
+        latencies.track_to_setpoint.add(setpoint_ns - tracker_done);
+        latencies.complete_to_setpoint.add(setpoint_ns - last_complete);
+        if (all_windowed) latencies.complete_to_setpoint_windowed.add(setpoint_ns - last_complete);
+        latencies.trigger_to_setpoint.add(setpoint_ns - trigger->trigger_ns);
+        if (latencies.complete_to_setpoint.count() % 16 == 1) {
+          live_p50_ns.store(static_cast<std::uint64_t>(1000.0 * latencies.complete_to_setpoint.percentile_us(0.5)));
+          live_p99_ns.store(static_cast<std::uint64_t>(1000.0 * latencies.complete_to_setpoint.percentile_us(0.99)));
+        }
+      }
+
+      // Per-frame stage times for the latency profiler, and the latest state for any viewer.
+      shm::StageTimestamps stamps;
+      stamps.frame_sequence = static_cast<std::uint64_t>(trigger->trigger_sequence);
+      stamps.t_ns[static_cast<int>(shm::Stage::trigger)] = static_cast<std::uint64_t>(trigger->trigger_ns);
+      stamps.t_ns[static_cast<int>(shm::Stage::frame_complete)] = static_cast<std::uint64_t>(last_complete);
+      stamps.t_ns[static_cast<int>(shm::Stage::detection_done)] = static_cast<std::uint64_t>(last_detection);
+      stamps.t_ns[static_cast<int>(shm::Stage::tracker_done)] = static_cast<std::uint64_t>(tracker_done);
+      stamps.t_ns[static_cast<int>(shm::Stage::setpoint_sent)] = static_cast<std::uint64_t>(setpoint_ns);
+      for (std::size_t c = 0; c < cameras_n; ++c) {
+        if (trigger->present[c]) {
+          stamps.t_ns[static_cast<int>(shm::Stage::exposure)] = static_cast<std::uint64_t>(trigger->frames[c].times.exposure_start_ns);
+          break;
+        }
+      }
+      publishers[0].telemetry().write(stamps);
+
+      shm::LatestState latest;
+      latest.frame_sequence = static_cast<std::uint64_t>(trigger->trigger_sequence);
+      latest.t_ns = static_cast<std::uint64_t>(tracker_done);
+      const TrajectoryManager& trajectories = tracker->trajectories();
+      latest.track_count = static_cast<std::uint32_t>(std::min<std::size_t>(trajectories.trajectory_count(), shm::LatestState::max_tracks));
+      for (std::uint32_t k = 0; k < latest.track_count; ++k) {
+        const TrajectoryView v = trajectories.trajectory(k);
+        shm::TrackSummary& t = latest.tracks[k];
+        t.id = static_cast<std::uint32_t>(v.id);
+        t.hypotheses = static_cast<std::uint32_t>(v.measurements);
+        for (int a = 0; a < 3; ++a) {
+          t.position_m[a] = static_cast<float>(v.state(a));
+          t.velocity_mps[a] = static_cast<float>(v.state(3 + a));
+        }
+      }
+      latest.frames_processed = counters.frames_detected.load(std::memory_order_relaxed);
+      publishers[0].latest_state().write(latest);
+
+      // The window each camera reads at the next trigger.
+      if (previous_sequence >= 0 && trigger->trigger_sequence > previous_sequence) {
+        period_ns = (trigger->trigger_ns - previous_trigger_ns) / (trigger->trigger_sequence - previous_sequence);
+      }
+      previous_trigger_ns = trigger->trigger_ns;
+      previous_sequence = trigger->trigger_sequence;
+      const auto windows = roi->update(tracker->trajectories(), {seen.data(), cameras_n}, trigger->trigger_ns + period_ns);
+      for (std::size_t c = 0; c < cameras_n; ++c) {
+        if (windows[c] != requested[c] && cameras[c]->request_window(windows[c])) requested[c] = windows[c];
+      }
+
+      counters.triggers_processed.fetch_add(1, std::memory_order_relaxed);
+      if (trigger->cameras_present < camera_count) counters.triggers_partial.fetch_add(1, std::memory_order_relaxed);
+      pairing->pop();
+      now = monotonic_ns();
+    }
+  }
+}
+
+}  // namespace dartcatch::rt
