@@ -157,6 +157,26 @@ TEST(FastDetectorEquivalence, UniformRandomBytesAtEveryWidth) {
   print_summary("UniformRandomBytesAtEveryWidth", frames);
 }
 
+// Every height at a few widths (the vector tails' edges, the 64-bit words of the packed plane,
+// wider than any sweep above), so that row-wise fusion and the rolling mask rows meet every
+// plane height.
+TEST(FastDetectorEquivalence, UniformRandomBytesAtEveryHeight) {
+  long frames = 0;
+  for (int w : {2, 3, 33, 64, 65, 66, 129, 255, 257, 513, 656, 657}) {
+    EquivalenceRig rig(permissive_config(), w, 70);
+    for (int h = 1; h <= 70; ++h) {
+      const std::uint64_t seed = 77000000u + static_cast<std::uint64_t>(w) * 100u + static_cast<std::uint64_t>(h);
+      Noise noise(seed);
+      PaddedMosaic frame(w, h, noise.uniform(0, 1) * noise.uniform(1, 40), noise);
+      test::fill_uniform(frame, noise);
+      EXPECT_TRUE(rig.check(frame.view(noise.uniform(0, 9), noise.uniform(0, 9)), "uniform random bytes", seed));
+      ++frames;
+      if (rig.gave_up()) return;
+    }
+  }
+  print_summary("UniformRandomBytesAtEveryHeight", frames);
+}
+
 // The generator must really land on the thresholds, or the boundary sweep below is just more
 // random frames.
 TEST(FastDetectorEquivalence, BoundaryColoursLandExactlyOnEveryThreshold) {
