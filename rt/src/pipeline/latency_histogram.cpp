@@ -28,6 +28,7 @@ double LatencyHistogram::percentile_us(double q) const noexcept {
   for (std::size_t b = 0; b < bins_.size(); ++b) {
     seen += bins_[b];
     if (seen >= std::max<std::uint64_t>(rank, 1)) {
+      if (b == kFine + kCoarse) return max_us();  // overflow: only the maximum is known
       const double upper = b < kFine ? static_cast<double>(b + 1)
                                      : static_cast<double>(kFine + (b - kFine + 1) * 100);
       return std::min(upper, max_us());
