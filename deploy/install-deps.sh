@@ -8,6 +8,7 @@ PACKAGES="
   libeigen3-dev
   libgtest-dev libgmock-dev
   libboost-dev
+  libopencv-core-dev libopencv-imgproc-dev
 "
 
 missing=""
