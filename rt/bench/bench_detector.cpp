@@ -222,7 +222,8 @@ int main(int argc, char** argv) {
   const rt::DetectorConfig config;
 
   // One detector per camera, as the replay runs them.
-  std::vector<rt::ReferenceDetector> reference(2, rt::ReferenceDetector(config, width, height));
+  std::vector<rt::ReferenceDetector> reference;
+  for (int c = 0; c < 2; ++c) reference.emplace_back(config, width, height);
   std::vector<rt::KernelLevel> levels;
   for (rt::KernelLevel level : rt::compiled_kernel_levels())
     if (rt::kernel_level_runs_here(level)) levels.push_back(level);
