@@ -305,6 +305,18 @@ int main(int argc, char** argv) {
   cases.push_back(run_case("floor_cold_read_pair", pairs, budget, Input::cold, floor_read));
   cases.push_back(run_case("floor_hot_read_pair", pairs, budget, Input::hot, floor_read));
 
+  // The same for the bytes of the two ROI windows only: 128 rows of 128 bytes, one sensor row
+  // apart, which the prefetchers stream less well than a whole frame.
+  auto floor_read_roi = [](const bench::BenchPair& pair) {
+    std::uint64_t sum = 0;
+    for (std::size_t c = 0; c < 2; ++c) {
+      const BayerView window = crop(pair.image[c].view(), pair.roi[c]);
+      for (int y = 0; y < window.height; ++y) sum += bench::sum_bytes(window.row(y), static_cast<std::size_t>(window.width));
+    }
+    return sum;
+  };
+  cases.push_back(run_case("floor_cold_read_roi128_pair", pairs, budget, Input::cold, floor_read_roi));
+
   cases.push_back(run_case("reference_pair", pairs, budget, Input::cold, [&](const bench::BenchPair& pair) {
     std::uint64_t n = 0;
     for (std::size_t c = 0; c < 2; ++c) n += reference[c].detect(pair.image[c].view()).size();
@@ -334,6 +346,7 @@ int main(int argc, char** argv) {
   cases.push_back(run_case("best_pair", pairs, budget, Input::cold, full_pair(fast_best), best_note));
   cases.push_back(run_case("best_roi128_pair", pairs, budget, Input::cold, roi_pair(fast_best), best_note));
   cases.push_back(run_case("best_pair_hot", pairs, budget, Input::hot, full_pair(fast_best), best_note));
+  cases.push_back(run_case("best_roi128_pair_hot", pairs, budget, Input::hot, roi_pair(fast_best), best_note));
 
   cases.push_back(run_case("opencv_pair", pairs, budget, Input::cold, [&](const bench::BenchPair& pair) {
     double s = 0.0;
@@ -349,6 +362,7 @@ int main(int argc, char** argv) {
   const double opencv_over_best = median("opencv_pair") / median("best_pair");
   const double opencv_over_avx2 = have_avx2 ? median("opencv_pair") / median("avx2_pair") : std::nan("");
   const double best_over_floor = median("best_pair") / median("floor_cold_read_pair");
+  const double best_roi_over_floor = median("best_roi128_pair") / median("floor_cold_read_roi128_pair");
   const std::vector<Goal> goals = {
       {"best_pair_median_us", median("best_pair"), "<=", 100.0},
       {"opencv_over_best", opencv_over_best, ">=", 30.0},
@@ -357,14 +371,16 @@ int main(int argc, char** argv) {
       {"best_roi128_pair_median_us", median("best_roi128_pair"), "<=", 10.0},
   };
 
-  std::printf("\n%-22s %12s %12s %9s\n", "per stereo pair (us)", "median", "p99", "samples");
+  std::printf("\n%-28s %12s %12s %9s\n", "per stereo pair (us)", "median", "p99", "samples");
   for (const CaseResult& c : cases)
-    std::printf("%-22s %12.2f %12.2f %9zu  %s\n", c.name.c_str(), c.median_us, c.p99_us, c.samples, c.note.c_str());
+    std::printf("%-28s %12.2f %12.2f %9zu  %s\n", c.name.c_str(), c.median_us, c.p99_us, c.samples, c.note.c_str());
   std::printf("\ncold = pair flushed from the caches (clflush + mfence) before each sample; hot = processed once "
               "untimed first\n");
   std::printf("opencv/best          %8.1f x   (goal >= 30x)\n", opencv_over_best);
   std::printf("opencv/avx2          %8.1f x   (goal >= 15x)\n", opencv_over_avx2);
   std::printf("best/floor_cold      %8.2f x   (goal <= 6x)\n", best_over_floor);
+  std::printf("best_roi128/floor_cold_roi128 %6.2f x   (no goal; how much of the ROI time is memory)\n",
+              best_roi_over_floor);
   std::printf("\n%-28s %10s %10s  %s\n", "goal (issue 4, medians)", "value", "target", "result");
   for (const Goal& g : goals)
     std::printf("%-28s %10.2f %3s%7.1f  %s\n", g.name.c_str(), g.value, g.relation.c_str(), g.target,
@@ -381,7 +397,8 @@ int main(int argc, char** argv) {
           << ", \"p99_us\": " << number(cases[i].p99_us) << ", \"samples\": " << cases[i].samples << "}";
     out << "},\n \"ratios\": {\"opencv_over_best\": " << number(opencv_over_best)
         << ", \"opencv_over_avx2\": " << number(opencv_over_avx2)
-        << ", \"best_over_floor_cold\": " << number(best_over_floor) << "},\n \"goals\": {";
+        << ", \"best_over_floor_cold\": " << number(best_over_floor)
+        << ", \"best_roi128_over_floor_cold_roi128\": " << number(best_roi_over_floor) << "},\n \"goals\": {";
     for (std::size_t i = 0; i < goals.size(); ++i)
       out << (i ? ", " : "") << json_string(goals[i].name) << ": {\"value\": " << number(goals[i].value)
           << ", \"relation\": " << json_string(goals[i].relation) << ", \"target\": " << number(goals[i].target)

@@ -14,7 +14,7 @@ file(READ "${OUT}" json)
 
 # Each kernel level that runs here has its full-frame and ROI cases (avx2_pair wherever AVX2 runs).
 set(required reference_pair opencv_pair best_pair best_roi128_pair floor_cold_read_pair floor_hot_read_pair
-             best_pair_hot)
+             best_pair_hot floor_cold_read_roi128_pair best_roi128_pair_hot)
 string(JSON level_count ERROR_VARIABLE err LENGTH "${json}" levels)
 if(err OR level_count LESS 1)
   message(FATAL_ERROR "JSON lacks the kernel levels: ${err}")
