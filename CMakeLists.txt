@@ -18,6 +18,11 @@ target_compile_options(dartcatch_warnings INTERFACE -Wall -Wextra -Wpedantic -Ws
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# Before the folders: rt/bench registers its smoke test with ctest.
+if(DARTCATCH_BUILD_TESTS)
+  enable_testing()
+endif()
+
 # One-way layering: drivers -> (shm) -> rt -> tools. Each folder is one library target.
 add_subdirectory(drivers)
 add_subdirectory(shm)
@@ -25,6 +30,5 @@ add_subdirectory(rt)
 add_subdirectory(tools)
 
 if(DARTCATCH_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()

@@ -20,9 +20,4 @@ else()
   set_property(TARGET dartcatch_rt PROPERTY SOURCES ${RT_SOURCES})
 endif()
 
-# The top level calls enable_testing() only after adding rt/, so without this the benchmark's
-# smoke test in bench/ would not be registered with ctest.
-if(DARTCATCH_BUILD_TESTS)
-  enable_testing()
-endif()
 add_subdirectory(bench)
