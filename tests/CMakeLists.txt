@@ -1,9 +1,11 @@
 # One test executable per source file; the folder is the ctest label (what the test needs):
 #   unit/  pure logic, no files beyond a temp dir     sim/  runs the scene simulator
+#   live/  runs the live pipeline in real time: alone (RUN_SERIAL), so other tests do not
+#          compete for the two cores and turn its deadlines into drops
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-foreach(label unit sim)
+foreach(label unit sim live)
   file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${label}/*_test.cpp)
   foreach(src ${TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
@@ -13,7 +15,11 @@ foreach(label unit sim)
     # support/allocation_counter.hpp replaces operator new and delete together (malloc/free);
     # GCC cannot see that once it inlines them and reports a mismatch (seen at -O1 in asan).
     target_compile_options(${name} PRIVATE -Wno-mismatched-new-delete)
-    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    if(label STREQUAL "live")
+      gtest_discover_tests(${name} PROPERTIES LABELS ${label} RUN_SERIAL TRUE TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+    else()
+      gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    endif()
   endforeach()
 endforeach()
 

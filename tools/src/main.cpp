@@ -3,6 +3,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
 #include "dartcatch/tools/commands.hpp"
 
 namespace {
@@ -12,6 +13,7 @@ constexpr const char* kUsage =
     "Real-time stereo vision for a dart-catching robot cell.\n"
     "\n"
     "commands:\n"
+    "  run      the appliance, live (default: the simulated stereo cell and robot)\n"
     "  demo     simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
     "  sim      render a simulated stereo dart cell into a recording\n"
     "  replay   run the detector and tracker over a recording, write hit predictions\n"
@@ -27,6 +29,7 @@ int main(int argc, char** argv) {
   }
   const std::string_view command = args[0];
   const Args rest(args.data() + 1, args.size() - 1);
+  if (command == "run") return run_run(rest);
   if (command == "demo") return run_demo(rest);
   if (command == "sim") return run_sim(rest);
   if (command == "replay") return run_replay(rest);

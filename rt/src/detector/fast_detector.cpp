@@ -18,6 +18,19 @@ namespace {
 // and i + 1 never leave the row's buffer.
 constexpr std::size_t kMaskPad = 64;
 constexpr int kMaskSlots = 4;  // three rolling rows and one row of zeros
+// Rows of the image requested ahead of the row being classified. A window of a full frame has
+// its rows a sensor width apart, which the hardware prefetchers follow poorly; from cold memory
+// that was most of a 128x128 window's time.
+constexpr int kPrefetchRows = 8;
+
+void prefetch_row(const BayerView& image, int row) {
+  if (row >= image.height) return;
+  const std::uint8_t* p = image.row(row);
+  // Every cache line the row touches, including a partial first and last one.
+  const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t{63};
+  const std::uintptr_t last = reinterpret_cast<std::uintptr_t>(p + image.width - 1);
+  for (std::uintptr_t line = first; line <= last; line += 64) __builtin_prefetch(reinterpret_cast<const void*>(line));
+}
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
 
@@ -124,6 +137,7 @@ void FastDetector::run_pixel_stages(const BayerView& image) {
   row_of_[0] = 0;
 
   int filtered = 0;
+  for (int r = 0; r < kPrefetchRows; ++r) prefetch_row(image, r);
   classify(0);
   if (plane_h_ > 1) classify(1);
   for (int j = 0; j < plane_h_; ++j) {
@@ -137,7 +151,8 @@ void FastDetector::run_pixel_stages(const BayerView& image) {
     } else {
       row_of_[j + 1] = row_of_[j];
     }
-    // Row j - 1's slot is free now: it takes row j + 2.
+    // Row j - 1's slot is free now: it takes row j + 2 (image rows j + 2 and j + 3).
+    prefetch_row(image, j + 3 + kPrefetchRows);
     if (j + 2 < plane_h_) classify(j + 2);
   }
   stats_.dart_pixels = dart;

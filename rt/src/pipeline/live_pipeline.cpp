@@ -165,6 +165,8 @@ PipelineCounters LivePipeline::counters() const {
   c.windowed_pixels = a.windowed_pixels.load();
   c.full_pixels = a.full_pixels.load();
   c.tracks_started = a.tracks_started.load();
+  c.roi_engagements = a.roi_engagements.load();
+  c.roi_engage_frames_max = a.roi_engage_frames_max.load();
   return c;
 }
 

@@ -29,6 +29,7 @@ void LivePipeline::State::tracker_loop() {
   std::int64_t previous_trigger_ns = 0, previous_sequence = -1, period_ns = 10'000'000;
   std::uint32_t setpoint_sequence = 0;
   std::uint64_t started_before = 0;
+  std::int64_t searching_since_start = -1;  // sequence of the latest track start while searching
   const auto cameras_n = static_cast<std::size_t>(camera_count);
   threads_ready.fetch_add(1);
   hot_path::mark_this_thread_hot();
@@ -75,6 +76,15 @@ void LivePipeline::State::tracker_loop() {
       latencies.detection_to_track.add(tracker_done - last_detection);
       const std::uint64_t started_total = tracker->trajectories().trajectories_started();
       counters.tracks_started.fetch_add(started_total - started_before, std::memory_order_relaxed);
+      if (all_windowed && searching_since_start >= 0) {
+        const auto frames = static_cast<std::uint64_t>(trigger->trigger_sequence - searching_since_start);
+        counters.roi_engagements.fetch_add(1, std::memory_order_relaxed);
+        if (frames > counters.roi_engage_frames_max.load(std::memory_order_relaxed)) {
+          counters.roi_engage_frames_max.store(frames, std::memory_order_relaxed);
+        }
+        searching_since_start = -1;
+      }
+      if (started_total > started_before && !all_windowed) searching_since_start = trigger->trigger_sequence;
       started_before = started_total;
 
       std::int64_t setpoint_ns = 0;

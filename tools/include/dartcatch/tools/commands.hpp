@@ -12,5 +12,6 @@ int run_sim(Args args);
 int run_replay(Args args);
 int run_eval(Args args);
 int run_demo(Args args);
+int run_run(Args args);
 
 }  // namespace dartcatch::tools

@@ -39,6 +39,10 @@ struct PipelineCounters {
   std::uint64_t windowed_pixels = 0;    // pixels processed in windowed frames
   std::uint64_t full_pixels = 0;
   std::uint64_t tracks_started = 0;
+  // ROI engagement: frames from the most recent track start (while searching full frames) to
+  // the first trigger whose frames were all windows.
+  std::uint64_t roi_engagements = 0;
+  std::uint64_t roi_engage_frames_max = 0;
 };
 
 // Latency per stage (µs), from the frames' timestamps, measured on the tracker thread.

@@ -1,0 +1,50 @@
+// Hot-path rule, proven: after warm-up the pipeline's threads (capture, detector workers,
+// tracker) allocate nothing over more than 10 000 frames of the simulated cell at 100 fps.
+// The simulated cameras' sensor threads and the simulated robot stand in for hardware and are
+// not pipeline threads; they are not counted (docs/pipeline.md, "Hot-path rules").
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <thread>
+
+#include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
+#include "dartcatch/rt/runtime/hot_path.hpp"
+#include "dartcatch/tools/live_run.hpp"
+#include "shm_test_names.hpp"
+
+namespace dartcatch {
+namespace {
+
+TEST(LivePipelineAllocations, NoneAfterWarmupOverTenThousandFrames) {
+  ASSERT_TRUE(rt::hot_path::counting_enabled());
+  tools::RunConfig config;
+  config.duration_s = 52.0;  // 100 fps x 2 cameras x (52 - 1 s warm-up) = 10 200 frames
+  config.sim.scene.seed = 36;
+  config.pipeline.shm_prefix = test::unique_shm_name();
+  const auto result = tools::run_live(config);
+  ASSERT_TRUE(result) << result.error().message;
+  const tools::RunSummary& s = result->summary;
+  std::printf("%s", tools::format_summary(s).c_str());
+  ASSERT_TRUE(s.allocations_counted);
+  EXPECT_GE(s.frames, 10'000u + 200u);
+  EXPECT_EQ(s.allocations_after_warmup, 0u);
+  EXPECT_EQ(s.frames_dropped, 0u);
+  EXPECT_GT(s.throws, 20);
+  EXPECT_EQ(s.throws_tracked, s.throws);
+}
+
+// The probe counts: an allocation on a thread marked hot is seen (so the zero above means
+// something).
+TEST(LivePipelineAllocations, TheProbeSeesAnAllocationOnAHotThread) {
+  const std::uint64_t before = rt::hot_path::allocations();
+  std::thread([] {
+    rt::hot_path::mark_this_thread_hot();
+    // A direct call of operator new: unlike a new-expression, the compiler may not elide it.
+    void* p = ::operator new(16);
+    ::operator delete(p);
+  }).join();
+  EXPECT_EQ(rt::hot_path::allocations(), before + 1);
+}
+
+}  // namespace
+}  // namespace dartcatch

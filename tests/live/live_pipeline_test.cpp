@@ -1,0 +1,100 @@
+// The live pipeline on the simulated cell, in real time: nothing lost, every throw tracked, ROI
+// readout engaged within two frames of a track start with far fewer pixels, and the faults of
+// issue 5 — a late partner frame, a missing frame, an incomplete frame — each handled as
+// docs/pipeline.md says, with every frame processed or counted.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
+#include "dartcatch/tools/live_run.hpp"
+#include "shm_test_names.hpp"
+
+namespace dartcatch {
+namespace {
+
+tools::RunConfig cell(double seconds, int throws, std::uint64_t seed) {
+  tools::RunConfig config;
+  config.duration_s = seconds;
+  config.sim.scene.seed = seed;
+  config.sim.scene.throws = throws;
+  config.sim.scene.gap_between_throws_s = 0.5;
+  config.pipeline.shm_prefix = test::unique_shm_name();
+  return config;
+}
+
+tools::LiveRunResult run(const tools::RunConfig& config) {
+  auto result = tools::run_live(config);
+  EXPECT_TRUE(result) << result.error().message;
+  if (!result) return {};
+  std::printf("%s", tools::format_summary(result->summary).c_str());
+  return *result;
+}
+
+// Every frame a camera was triggered for is accounted for: delivered and processed, or counted
+// where it was lost.
+void expect_every_frame_accounted_for(const tools::RunSummary& s) {
+  EXPECT_EQ(s.triggers * 2, s.frames + s.camera_drops + s.camera_underruns);
+  EXPECT_GE(s.triggers_processed + 1, s.triggers) << "a trigger with any frame is processed";
+}
+
+TEST(LivePipeline, SimulatedCellLosesNothingTracksEveryThrowAndEngagesRoi) {
+  const tools::LiveRunResult r = run(cell(8.0, 6, 31));
+  const tools::RunSummary& s = r.summary;
+  expect_every_frame_accounted_for(s);
+  EXPECT_EQ(s.frames_dropped, 0u);
+  EXPECT_EQ(s.triggers_partial, 0u);
+  ASSERT_GE(s.throws, 5);
+  EXPECT_EQ(s.throws_tracked, s.throws);
+  EXPECT_GT(s.catches, 0);
+  EXPECT_GE(s.roi_engagements, static_cast<std::uint64_t>(s.throws));
+  EXPECT_LE(s.roi_engage_frames_max, 2);
+  ASSERT_GT(s.pixels_per_frame_roi, 0.0);
+  EXPECT_GE(s.pixels_per_frame_full / s.pixels_per_frame_roi, 10.0);
+  EXPECT_GT(s.complete_to_setpoint.count, 0u);
+}
+
+TEST(LivePipeline, ALatePartnerFrameIsWaitedForWithinTheBoundAndDroppedBeyondIt) {
+  tools::RunConfig within = cell(3.0, 3, 32);
+  within.sim.late_probability = 0.1;
+  within.sim.late_ns = 1'000'000;  // under the 4 ms pairing wait
+  const tools::RunSummary a = run(within).summary;
+  expect_every_frame_accounted_for(a);
+  EXPECT_EQ(a.frames_late, 0u);
+  EXPECT_EQ(a.triggers_partial, 0u) << "a partner 1 ms late is paired";
+
+  tools::RunConfig beyond = cell(3.0, 3, 33);
+  beyond.sim.late_probability = 0.1;
+  beyond.sim.late_ns = 30'000'000;  // far beyond the wait: the lone frame goes on, the late one is counted
+  const tools::RunSummary b = run(beyond).summary;
+  expect_every_frame_accounted_for(b);
+  EXPECT_GT(b.frames_late, 0u);
+  EXPECT_GT(b.triggers_partial, 0u);
+  EXPECT_EQ(b.frames_dropped, b.frames_late) << "late frames are the only losses";
+  EXPECT_EQ(b.throws_tracked, b.throws);
+}
+
+TEST(LivePipeline, AMissingFrameLeavesItsPartnerAloneAndIsCounted) {
+  tools::RunConfig config = cell(3.0, 3, 34);
+  config.sim.scene.drop_probability = 0.05;
+  const tools::RunSummary s = run(config).summary;
+  expect_every_frame_accounted_for(s);
+  EXPECT_GT(s.camera_drops, 0u);
+  EXPECT_EQ(s.frames_dropped, s.camera_drops);
+  EXPECT_GT(s.triggers_partial, 0u);
+  EXPECT_LE(s.triggers_partial, s.camera_drops);
+  EXPECT_EQ(s.throws_tracked, s.throws);
+}
+
+TEST(LivePipeline, AnIncompleteFrameIsCountedAndNotDetected) {
+  tools::RunConfig config = cell(3.0, 3, 35);
+  config.sim.scene.incomplete_probability = 0.05;
+  const tools::RunSummary s = run(config).summary;
+  expect_every_frame_accounted_for(s);
+  EXPECT_GT(s.frames_incomplete, 0u);
+  EXPECT_EQ(s.frames_dropped, 0u) << "incomplete frames are delivered, paired and counted, not lost";
+  EXPECT_EQ(s.throws_tracked, s.throws);
+}
+
+}  // namespace
+}  // namespace dartcatch

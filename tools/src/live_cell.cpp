@@ -1,0 +1,81 @@
+#include "live_cell.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dartcatch/rt/runtime/realtime.hpp"
+
+namespace dartcatch::tools {
+
+namespace {
+
+// Enough throws for the run: a throw takes its flight plus the gap, well over 0.4 s; an open
+// run gets an hour's worth.
+int throws_for(const RunConfig& config) {
+  const sim::SceneConfig& s = config.sim.scene;
+  if (s.throws > 0) return s.throws;
+  const double seconds = config.duration_s > 0.0 ? config.duration_s : 3600.0;
+  return std::max(1, static_cast<int>(std::ceil(seconds / (0.4 + s.gap_between_throws_s))) + 1);
+}
+
+}  // namespace
+
+LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t epoch_ns)
+    : scene_(config.sim.scene), epoch_ns_(epoch_ns) {
+  scene_.throws = throws_for(config);
+  rig_ = sim::default_rig(scene_);
+  throws_ = sim::generate_throws(scene_, geometry_);
+  if (config.duration_s > 0.0) {
+    const auto end = static_cast<std::int64_t>(config.duration_s * 1e9);
+    std::erase_if(throws_, [end](const sim::Throw& t) { return t.impact_ns > end; });
+  }
+  renderer_ = std::make_unique<sim::Renderer>(scene_, geometry_, rig_, throws_);
+  clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);
+  for (int c = 0; c < static_cast<int>(rig_.size()); ++c) {
+    sim::SimCameraConfig cam;
+    cam.camera = c;
+    cam.link_bits_per_s = config.sim.link_bits_per_s;
+    cam.drop_probability = scene_.drop_probability;
+    cam.incomplete_probability = scene_.incomplete_probability;
+    cam.late_probability = config.sim.late_probability;
+    cam.late_ns = config.sim.late_ns;
+    if (config.duration_s > 0.0) cam.last_sequence = static_cast<std::int64_t>(config.duration_s * scene_.fps) - 1;
+    cameras_.push_back(std::make_unique<sim::SimulatedCamera>(*renderer_, throws_, *clock_, scene_, cam));
+  }
+  sim::SimRobotThreadConfig robot_thread;
+  const rt::ThreadPlacement placement = config.robot_thread;
+  robot_thread.on_thread_start = [placement] { (void)rt::place_this_thread(placement); };
+  robot_ = std::make_unique<sim::SimRobotThread>(config.robot, throws_, epoch_ns_, sink_, robot_thread);
+}
+
+std::vector<camera::Camera*> LiveSimCell::cameras() {
+  std::vector<camera::Camera*> out;
+  for (auto& c : cameras_) out.push_back(c.get());
+  return out;
+}
+
+std::vector<CameraModel> LiveSimCell::camera_models() const {
+  std::vector<CameraModel> out;
+  for (const CameraCalibration& c : rig_) out.emplace_back(c);
+  return out;
+}
+
+int LiveSimCell::throws_landed_by(std::int64_t now_ns) const {
+  return static_cast<int>(std::count_if(throws_.begin(), throws_.end(),
+                                        [&](const sim::Throw& t) { return epoch_ns_ + t.impact_ns <= now_ns; }));
+}
+
+camera::CameraCounters LiveSimCell::camera_counters() const {
+  camera::CameraCounters sum;
+  for (const auto& c : cameras_) {
+    const camera::CameraCounters k = c->counters();
+    sum.frames += k.frames;
+    sum.incomplete += k.incomplete;
+    sum.underruns += k.underruns;
+    sum.sensor_drops += k.sensor_drops;
+    sum.window_changes += k.window_changes;
+  }
+  return sum;
+}
+
+}  // namespace dartcatch::tools

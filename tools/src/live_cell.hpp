@@ -1,0 +1,49 @@
+#pragma once
+// The simulated stereo cell of `dartcatch run`, live: the scene's throws, the rig, a renderer,
+// the hardware trigger line, two simulated cameras on it, the setpoint mailbox and the
+// simulated robot's thread. Owns them all; the pipeline borrows the cameras and the sink.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dartcatch/drivers/camera_model.hpp"
+#include "dartcatch/drivers/error.hpp"
+#include "dartcatch/drivers/setpoint/setpoint_sink.hpp"
+#include "dartcatch/drivers/sim/renderer.hpp"
+#include "dartcatch/drivers/sim/sim_camera.hpp"
+#include "dartcatch/drivers/sim/sim_robot_thread.hpp"
+#include "dartcatch/drivers/sim/trigger_clock.hpp"
+#include "dartcatch/tools/run_config.hpp"
+
+namespace dartcatch::tools {
+
+class LiveSimCell {
+ public:
+  // Scene time 0 is host time `epoch_ns`. With duration_s > 0 the cameras stop after the last
+  // trigger of that duration, and the scene holds the throws that land within it.
+  LiveSimCell(const RunConfig& config, std::int64_t epoch_ns);
+
+  std::vector<camera::Camera*> cameras();
+  std::vector<CameraModel> camera_models() const;
+  setpoint::InProcessSink& sink() { return sink_; }
+  sim::SimRobotThread& robot() { return *robot_; }
+  const std::vector<sim::Throw>& throws() const { return throws_; }
+  std::int64_t epoch_ns() const { return epoch_ns_; }
+  // Throws whose impact time lies before host time `now_ns`.
+  int throws_landed_by(std::int64_t now_ns) const;
+  camera::CameraCounters camera_counters() const;  // summed over the cameras
+
+ private:
+  sim::SceneConfig scene_;
+  sim::DartGeometry geometry_;
+  std::vector<CameraCalibration> rig_;
+  std::vector<sim::Throw> throws_;
+  std::int64_t epoch_ns_;
+  std::unique_ptr<sim::Renderer> renderer_;
+  std::unique_ptr<sim::TriggerClock> clock_;
+  std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;
+  setpoint::InProcessSink sink_;
+  std::unique_ptr<sim::SimRobotThread> robot_;
+};
+
+}  // namespace dartcatch::tools

@@ -1,0 +1,135 @@
+// A live run on the simulated cell: build the cell and the pipeline, run for the configured
+// duration (or until asked to stop), report status, and collect the summary.
+#include "dartcatch/tools/live_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <thread>
+
+#include "dartcatch/rt/pipeline/live_pipeline.hpp"
+#include "dartcatch/rt/runtime/hot_path.hpp"
+#include "dartcatch/rt/runtime/realtime.hpp"
+#include "live_cell.hpp"
+
+namespace dartcatch::tools {
+
+namespace {
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Allocations before this much run time are start-up (first frames, first track).
+constexpr std::int64_t kWarmupNs = 1'000'000'000;
+// Time between building the cell and its first trigger, for the threads to start.
+constexpr std::int64_t kStartMarginNs = 300'000'000;
+
+void say(const std::function<void(const std::string&)>& to, const std::string& what) {
+  if (to) to(what);
+}
+
+RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::LivePipeline& live,
+                         const std::vector<sim::ThrowOutcome>& outcomes, bool allocations_counted,
+                         std::uint64_t allocations) {
+  const camera::CameraCounters cams = cell.camera_counters();
+  const rt::PipelineCounters c = live.counters();
+  const rt::StageLatencies& lat = live.latencies();
+  RunSummary s;
+  s.seconds = seconds;
+  s.frames = cams.frames;
+  s.camera_underruns = cams.underruns;
+  s.camera_drops = cams.sensor_drops;
+  s.transport_lost = c.frames_lost_in_transport;
+  s.frames_late = c.frames_late;
+  s.triggers = (cams.frames + cams.underruns + cams.sensor_drops) / 2;
+  s.frames_dropped = cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
+  s.frames_incomplete = c.frames_incomplete;
+  s.triggers_processed = c.triggers_processed;
+  s.triggers_partial = c.triggers_partial;
+  s.throws = static_cast<int>(outcomes.size());
+  for (const auto& o : outcomes) {
+    s.throws_tracked += o.had_setpoint ? 1 : 0;
+    s.catches += o.caught ? 1 : 0;
+  }
+  s.setpoints = c.setpoints;
+  s.allocations_counted = allocations_counted;
+  s.allocations_after_warmup = allocations;
+  s.pixels_per_frame_roi =
+      c.windowed_frames == 0 ? 0.0 : static_cast<double>(c.windowed_pixels) / static_cast<double>(c.windowed_frames);
+  s.pixels_per_frame_full =
+      c.full_frames == 0 ? 0.0 : static_cast<double>(c.full_pixels) / static_cast<double>(c.full_frames);
+  const std::uint64_t seen = c.windowed_frames + c.full_frames;
+  s.roi_fraction = seen == 0 ? 0.0 : static_cast<double>(c.windowed_frames) / static_cast<double>(seen);
+  s.roi_engagements = c.roi_engagements;
+  s.roi_engage_frames_max = static_cast<int>(c.roi_engage_frames_max);
+  s.complete_to_detection = summarise(lat.complete_to_detection);
+  s.detection_to_track = summarise(lat.detection_to_track);
+  s.track_to_setpoint = summarise(lat.track_to_setpoint);
+  s.complete_to_setpoint = summarise(lat.complete_to_setpoint);
+  s.complete_to_setpoint_roi = summarise(lat.complete_to_setpoint_windowed);
+  s.trigger_to_setpoint = summarise(lat.trigger_to_setpoint);
+  return s;
+}
+
+}  // namespace
+
+Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hooks) {
+  if (auto valid = validate_run_config(config); !valid) return std::unexpected(valid.error());
+  for (const std::string& w : rt::lock_and_prefault_memory(512 * 1024, 64 << 20).warnings) say(hooks.warning, w);
+
+  const std::int64_t epoch = now_ns() + kStartMarginNs;
+  LiveSimCell cell(config, epoch);
+  auto pipeline = rt::LivePipeline::create(config.pipeline, cell.cameras(), cell.camera_models(), cell.sink());
+  if (!pipeline) return std::unexpected(pipeline.error());
+  rt::LivePipeline& live = **pipeline;
+  auto started = live.start();
+  if (!started) return std::unexpected(started.error());
+  for (const std::string& w : started->warnings) say(hooks.warning, w);
+  if (auto robot = cell.robot().start(); !robot) {
+    live.stop();
+    return fail("simulated robot: " + robot.error().message);
+  }
+  say(hooks.started, "simulated stereo cell: " + std::to_string(cell.cameras().size()) + " cameras at " +
+                         std::to_string(static_cast<int>(config.sim.scene.fps)) + " fps, " +
+                         std::to_string(cell.throws().size()) + " throws scheduled, " +
+                         (config.duration_s > 0 ? "for " + std::to_string(config.duration_s) + " s"
+                                                : std::string("until SIGINT/SIGTERM")));
+
+  const std::int64_t end_ns = config.duration_s > 0
+                                  ? epoch + static_cast<std::int64_t>(config.duration_s * 1e9) + 100'000'000
+                                  : INT64_MAX;
+  const auto status_step = static_cast<std::int64_t>(config.status_interval_s * 1e9);
+  std::int64_t next_status = epoch + status_step;
+  std::uint64_t allocations_at_warmup = 0;
+  bool warmed_up = false;
+  while (!(hooks.stop != nullptr && hooks.stop->load()) && now_ns() < end_ns) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const std::int64_t now = now_ns();
+    if (!warmed_up && now >= epoch + kWarmupNs) {
+      allocations_at_warmup = rt::hot_path::allocations();
+      warmed_up = true;
+    }
+    if (hooks.status && status_step > 0 && now >= next_status) {
+      next_status += status_step;
+      const camera::CameraCounters cams = cell.camera_counters();
+      const rt::PipelineCounters c = live.counters();
+      const std::uint64_t dropped = cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
+      hooks.status(format_status_line(1e-9 * static_cast<double>(now - epoch), cell.throws_landed_by(now),
+                                      cell.robot().catches(), c, dropped, live.live_complete_to_setpoint_p50_us(),
+                                      live.live_complete_to_setpoint_p99_us()));
+    }
+  }
+  const std::int64_t stopped_at = now_ns();
+  live.stop();
+  cell.robot().stop();
+  const std::uint64_t allocations = rt::hot_path::allocations() - allocations_at_warmup;
+  LiveRunResult result;
+  result.outcomes = cell.robot().outcomes();
+  result.summary = summarise_run(1e-9 * static_cast<double>(stopped_at - epoch), cell, live, result.outcomes,
+                                 rt::hot_path::counting_enabled() && warmed_up, allocations);
+  return result;
+}
+
+}  // namespace dartcatch::tools
