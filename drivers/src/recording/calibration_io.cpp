@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "dartcatch/drivers/recording.hpp"
+#include "dartcatch/drivers/yaml_subset.hpp"
 #include "recording/text_io.hpp"
-#include "recording/yaml_subset.hpp"
 
 namespace dartcatch {
 
@@ -47,7 +47,6 @@ std::optional<std::string> calibration_problem(const CameraCalibration& cal) {
 namespace {
 
 using recording_detail::at;
-using recording_detail::YamlNode;
 
 struct MatrixData {
   int rows = 0;
@@ -85,7 +84,7 @@ class CalibrationParser {
     const std::string name(key);
     if (node.kind != YamlNode::Kind::mapping) {
       return fail(at(file_, node.line, name + ": expected an opencv-matrix, got " +
-                                           recording_detail::kind_name(node.kind)));
+                                           yaml_kind_name(node.kind)));
     }
     if (!node.tag.empty() && node.tag != "opencv-matrix") {
       return fail(at(file_, node.line, name + ": unexpected tag '!!" + node.tag + "', expected '!!opencv-matrix'"));
@@ -143,7 +142,7 @@ class CalibrationParser {
 Result<CameraCalibration> parse_calibration(const std::filesystem::path& file) {
   auto text = recording_detail::read_file(file);
   if (!text) return std::unexpected(text.error());
-  auto root = recording_detail::parse_yaml_subset(*text, file);
+  auto root = parse_yaml_subset(*text, file);
   if (!root) return std::unexpected(root.error());
   const CalibrationParser p(*root, file);
 

@@ -1,8 +1,8 @@
 #include "recording/manifest.hpp"
 
 #include "dartcatch/drivers/recording.hpp"
+#include "dartcatch/drivers/yaml_subset.hpp"
 #include "recording/text_io.hpp"
-#include "recording/yaml_subset.hpp"
 
 namespace dartcatch::recording_detail {
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dartcatch/drivers/error.hpp"
 #include "dartcatch/drivers/sim/scene.hpp"
@@ -47,5 +48,8 @@ Result<RunConfig> load_run_config(const std::filesystem::path& file);
 Result<void> validate_run_config(const RunConfig& config);
 // The configuration as a file load_run_config reads back to the same values (for --print-config).
 std::string format_run_config(const RunConfig& config);
+// Every key the file may hold, dotted ("sim.fps", "robot.thread.priority"), in file order (for
+// the documentation and the tests that keep it and deploy/dartcatch.yaml complete).
+std::vector<std::string> run_config_keys();
 
 }  // namespace dartcatch::tools

@@ -1,5 +1,6 @@
 #pragma once
-// A parser for the small YAML subset that recording.yaml and OpenCV FileStorage files use:
+// A parser for the small YAML subset that recording.yaml, OpenCV FileStorage files and the
+// run configuration (docs/configuration.md) use:
 // block mappings by indentation, `key: value` scalars (plain or quoted), tags (`!!opencv-matrix`),
 // flow sequences of scalars (`[a, b]`, may span lines), block sequences of scalars (`- a`),
 // comments, an optional `%YAML:1.0` / `%YAML 1.0` directive and `---`. Anything else (anchors,
@@ -12,7 +13,7 @@
 
 #include "dartcatch/drivers/error.hpp"
 
-namespace dartcatch::recording_detail {
+namespace dartcatch {
 
 struct YamlNode {
   enum class Kind { scalar, sequence, mapping };
@@ -30,6 +31,7 @@ struct YamlNode {
 // Parses TEXT (the contents of FILE; FILE only names it in messages). The document is a mapping.
 Result<YamlNode> parse_yaml_subset(std::string_view text, const std::filesystem::path& file);
 
-const char* kind_name(YamlNode::Kind kind);
+// "a scalar", "a sequence", "a mapping" (for messages).
+const char* yaml_kind_name(YamlNode::Kind kind);
 
-}  // namespace dartcatch::recording_detail
+}  // namespace dartcatch

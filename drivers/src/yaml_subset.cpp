@@ -1,10 +1,10 @@
-#include "recording/yaml_subset.hpp"
+#include "dartcatch/drivers/yaml_subset.hpp"
 
 #include <utility>
 
 #include "recording/text_io.hpp"
 
-namespace dartcatch::recording_detail {
+namespace dartcatch {
 
 const YamlNode* YamlNode::find(std::string_view name) const {
   if (kind != Kind::mapping) return nullptr;
@@ -14,7 +14,7 @@ const YamlNode* YamlNode::find(std::string_view name) const {
   return nullptr;
 }
 
-const char* kind_name(YamlNode::Kind kind) {
+const char* yaml_kind_name(YamlNode::Kind kind) {
   switch (kind) {
     case YamlNode::Kind::scalar: return "a scalar";
     case YamlNode::Kind::sequence: return "a sequence";
@@ -24,6 +24,10 @@ const char* kind_name(YamlNode::Kind kind) {
 }
 
 namespace {
+
+// The recording module's message format and helpers, so all YAML errors read alike.
+using recording_detail::at;
+using recording_detail::trim;
 
 struct Line {
   int number = 0;
@@ -323,4 +327,4 @@ Result<YamlNode> parse_yaml_subset(std::string_view text, const std::filesystem:
   return Parser(std::move(lines), file).parse_document();
 }
 
-}  // namespace dartcatch::recording_detail
+}  // namespace dartcatch

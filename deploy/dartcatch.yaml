@@ -1,0 +1,101 @@
+# dartcatch run configuration: every key at its default.
+#
+#   dartcatch run --config deploy/dartcatch.yaml
+#
+# Every key may be left out (it then keeps the default shown here), so a real file only needs
+# what differs. Keys, ranges and meanings: docs/configuration.md. A test loads this file and
+# checks that it equals the built-in defaults, so it cannot drift from them.
+
+cameras: sim              # camera backend: only "sim" so far (Aravis cameras: issue 6, not done)
+setpoints: sim-robot      # setpoint sink: only "sim-robot" so far (CAN sink: issue 7, not done)
+duration_s: 0             # stop after this many seconds; 0 = run until SIGINT/SIGTERM
+status_interval_s: 1      # period of the live status line, seconds
+
+# The simulated cell: scene, throws and the simulated cameras' faults.
+sim:
+  seed: 1                         # the scene is deterministic by seed
+  fps: 100                        # trigger rate, frames per second (1..2000)
+  throws: 0                       # 0 = as many as fit the run's duration
+  gap_between_throws_s: 1         # from one throw's impact to the next release
+  wobble_max_deg: 5               # largest wobble amplitude of the dart's axis
+  speed_min: 5                    # m/s
+  speed_max: 9                    # m/s
+  noise_sigma: 2                  # sensor noise, grey levels
+  distractors: 0                  # dart-coloured blobs in each camera's background
+  drop_probability: 0             # per frame: the frame never arrives
+  incomplete_probability: 0       # per frame: the frame arrives with packets missing
+  late_probability: 0             # per frame: the frame arrives late_ns late
+  late_ns: 20000000
+  trigger_jitter_ns: 20000        # sigma of the trigger time jitter
+  exposure_ns: 1000000
+  link_bits_per_s: 1e9            # camera link bandwidth: sets when a frame is complete
+
+# The simulated robot that moves the board toward the setpoints.
+robot:
+  max_accel_g: 6                  # acceleration limit in g (the paper's 6 g)
+  max_speed_mps: 3
+  reach_m: 0.3                    # the board centre stays within this radius of home
+  bull_radius_m: 0.0159           # a dart within this of the board centre is a catch
+  return_after_ms: 200            # go home this long after the predicted impact
+  thread:
+    priority: 0                   # 0 = normal scheduler; 1..99 = SCHED_FIFO
+    cpus: []                      # [] = any CPU
+
+# Detector workers: which implementation, how many threads, where, and the colour thresholds.
+detector:
+  implementation: best            # best|reference|scalar|avx2|avx512 (all find the same candidates)
+  workers: 2                      # 1..16
+  priority: 70
+  cpus: []                        # for every worker without a list of its own
+  # worker0_cpus: [2]             # per worker (worker0_cpus .. worker15_cpus); [] = use cpus
+  # worker1_cpus: [3]
+  hue_min_deg: 198                # hue window, degrees, exclusive
+  hue_max_deg: 234
+  value_min: 102                  # value window in 1/510 units, exclusive
+  value_max: 357
+  chroma_min: 40                  # 0..510
+  min_neighbours: 7               # of the 3x3 filter's 9 pixels
+  min_pixels: 6                   # filtered pixels a candidate needs
+  leaf_size: 16                   # candidate search stops at rectangles this small
+  max_candidates: 4               # per image
+  position: blob_centroid         # blob_centroid | tie_centroid (the paper's rule)
+  base_sigma_px: 0.1              # added to every candidate's position sigma
+
+# The tracker thread: stereo pairing of candidates and the multi-trajectory Kalman tracker.
+tracker:
+  priority: 75
+  cpus: []
+  max_gap_m: 0.02                 # viewlines further apart saw different things
+  volume_min: [-1.5, -1.5, 0.02]  # working volume (m); triangulations outside are not darts
+  volume_max: [1.5, 2, 3.5]
+  accel_noise_q: 0.03             # white acceleration noise density, m^2/s^3
+  gate_chi2: 16.266               # measurement gate (chi-square, 3 dof)
+  max_silence_ms: 100             # drop a trajectory this long without a measurement
+  init_speed_min: 2               # m/s, plausible speeds for a two-point start
+  init_speed_max: 20
+  min_approach_speed: 0.5         # m/s toward the board for a hit prediction
+  measurement_floor_m: 0.01       # sigma added to every triangulated position
+  tip_lead_m: 0.14                # the tip leads the tracked flight by this much
+
+# The capture thread (one per camera).
+capture:
+  priority: 80
+  cpus: []
+
+# Prediction-driven partial readout.
+roi:
+  enabled: true
+  width: 128                      # fixed window size, px: even, 16..4096
+  height: 128
+  sigma_scale: 3                  # the window holds the prediction's n-sigma ellipse
+  margin_px: 8                    # plus the dart's projected half length plus this
+  lost_after_frames: 2            # windowed frames without a candidate -> full frame
+
+# Stereo pairing of the two cameras' frames of one trigger.
+pairing:
+  max_wait_ms: 4                  # wait this long for a missing partner, then go on
+
+# Shared-memory transport of the frames.
+shm:
+  pool_slots: 16                  # frame slots per camera segment (4..1024)
+  prefix: /dartcatch              # segments <prefix>-cam<N>
