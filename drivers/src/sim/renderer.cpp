@@ -79,12 +79,38 @@ BayerImage Renderer::render(int camera, std::int64_t seq, std::int64_t exposure_
                             std::int64_t exposure_ns, const Window& window,
                             const std::vector<Throw>& throws) const {
   BayerImage out(window.width, window.height, window.x, window.y);
+  if (out.width > 0 && out.height > 0)
+    render_into(out.pixels.data(), out.width, camera, seq, exposure_start_ns, exposure_ns, window, throws);
+  return out;
+}
+
+void Renderer::render_into(std::uint8_t* out, std::ptrdiff_t stride, int camera, std::int64_t seq,
+                           std::int64_t exposure_start_ns, std::int64_t exposure_ns, const Window& window,
+                           const std::vector<Throw>& throws) const {
+  if (window.width <= 0 || window.height <= 0) return;
   const CameraModel& cam = cameras_[static_cast<std::size_t>(camera)];
   const int sensor_w = cam.calibration().image_width, sensor_h = cam.calibration().image_height;
   const detail::SensorRect on_sensor{std::max(window.x, 0), std::max(window.y, 0),
                                      std::min(window.x + window.width, sensor_w) - std::max(window.x, 0),
                                      std::min(window.y + window.height, sensor_h) - std::max(window.y, 0)};
-  if (on_sensor.empty()) return out;
+  auto window_row = [&](int y) { return out + static_cast<std::ptrdiff_t>(y - window.y) * stride; };
+  // A caller's buffer holds whatever it held before: the off-sensor margins must be written too.
+  const auto row_bytes = static_cast<std::size_t>(window.width);
+  if (on_sensor.empty()) {
+    for (int y = window.y; y < window.y + window.height; ++y) std::fill_n(window_row(y), row_bytes, std::uint8_t{0});
+    return;
+  }
+  for (int y = window.y; y < window.y + window.height; ++y) {
+    std::uint8_t* row = window_row(y);
+    if (y < on_sensor.y || y >= on_sensor.y + on_sensor.height) {
+      std::fill_n(row, row_bytes, std::uint8_t{0});
+      continue;
+    }
+    const int left = on_sensor.x - window.x;
+    const int right = window.x + window.width - (on_sensor.x + on_sensor.width);
+    std::fill_n(row, static_cast<std::size_t>(left), std::uint8_t{0});
+    std::fill_n(row + left + on_sensor.width, static_cast<std::size_t>(right), std::uint8_t{0});
+  }
 
   const detail::DartLayer dart = detail::rasterise_darts(cam, geometry_, throws, exposure_start_ns,
                                                          exposure_ns, on_sensor);
@@ -110,7 +136,7 @@ BayerImage Renderer::render(int camera, std::int64_t seq, std::int64_t exposure_
         signal[x - on_sensor.x] = behind * (1.0f - d[3]) + d[c];
       }
     }
-    std::uint8_t* dst = &out.at(on_sensor.x - window.x, y - window.y);
+    std::uint8_t* dst = window_row(y) + (on_sensor.x - window.x);
     if (add_noise) {
       for (int i = 0; i < on_sensor.width; ++i)
         dst[i] = quantise(signal[i] + noise_scale * noise_units(frame_key, on_sensor.x + i, y));
@@ -118,7 +144,6 @@ BayerImage Renderer::render(int camera, std::int64_t seq, std::int64_t exposure_
       for (int i = 0; i < on_sensor.width; ++i) dst[i] = quantise(signal[i]);
     }
   }
-  return out;
 }
 
 BayerImage Renderer::render_full(int camera, std::int64_t seq, std::int64_t exposure_start_ns,

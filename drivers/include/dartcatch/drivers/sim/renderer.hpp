@@ -2,6 +2,7 @@
 // Renders what a camera sees during one exposure: static textured background with clutter
 // (and optional distractors), the dart with motion blur, in RGB, then mosaiced to RGGB,
 // plus sensor noise. Deterministic for (seed, camera, frame sequence).
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,12 @@ class Renderer {
   BayerImage render(int camera, std::int64_t seq, std::int64_t exposure_start_ns,
                     std::int64_t exposure_ns, const Window& window,
                     const std::vector<Throw>& throws) const;
+  // The same pixels written straight into caller memory (a camera buffer): window.height rows
+  // of window.width bytes, `stride` bytes apart. Every byte of the window is written (off-sensor
+  // parts with 0). May allocate scratch for the dart layer (not hot path: the sensor's work).
+  void render_into(std::uint8_t* out, std::ptrdiff_t stride, int camera, std::int64_t seq,
+                   std::int64_t exposure_start_ns, std::int64_t exposure_ns, const Window& window,
+                   const std::vector<Throw>& throws) const;
   BayerImage render_full(int camera, std::int64_t seq, std::int64_t exposure_start_ns,
                          std::int64_t exposure_ns, const std::vector<Throw>& throws) const;
 
