@@ -35,7 +35,10 @@ class InProcessSink final : public SetpointSink {
  private:
   // Implementation (setpoint/in_process_sink.cpp): a seqlock over a copy of the setpoint.
   std::atomic<std::uint64_t> version_{0};    // odd while being written
-  std::atomic<std::uint64_t> taken_version_{0};
+  // The version of the stored setpoint while nobody has claimed it, 0 once claimed: the writer
+  // (replaced) and the reader (taken) each try to claim it with one atomic operation, so every
+  // setpoint is counted exactly once as taken or replaced.
+  std::atomic<std::uint64_t> unclaimed_version_{0};
   std::atomic<std::uint64_t> words_[sizeof(Setpoint) / 8]{};
   std::atomic<std::uint64_t> offered_{0}, replaced_{0};
   static_assert(sizeof(Setpoint) % 8 == 0);

@@ -24,7 +24,9 @@ struct RobotConfig {
 
 struct ThrowOutcome {
   int throw_id = 0;
-  bool had_setpoint = false;   // some setpoint arrived before the impact
+  // A setpoint arrived before the impact whose predicted impact time was nearer this throw than
+  // any other throw still to come (the setpoint was about this throw).
+  bool had_setpoint = false;
   bool caught = false;         // the tip hit within bull_radius_m of the board's centre
   double miss_m = 0.0;         // tip impact point to board centre at impact
   Eigen::Vector2d board_at_impact = Eigen::Vector2d::Zero();
@@ -38,7 +40,13 @@ class SimulatedRobot {
   // Advances the board to host time `now_ns` (>= the previous call), steering toward `target`
   // when given (it replaces the previous target). Records the outcome of every throw whose
   // impact time lies in the step.
+  // The setpoint takes effect at its made_ns clamped into [previous call, now_ns] (so a robot
+  // thread reacts to it from when it was made, never before), and the motion toward it starts
+  // at the next control step (every kControlStepNs on a fixed host-time grid, which makes the
+  // motion independent of how the caller splits time into advance() calls).
   void advance(std::int64_t now_ns, const std::optional<setpoint::Setpoint>& target);
+
+  static constexpr std::int64_t kControlStepNs = 250'000;
 
   Eigen::Vector2d board_position() const { return position_; }
   Eigen::Vector2d board_velocity() const { return velocity_; }
@@ -53,7 +61,23 @@ class SimulatedRobot {
   bool started_ = false;
   std::size_t next_throw_ = 0;
   std::optional<setpoint::Setpoint> target_;
-  bool had_setpoint_for_next_ = false;
+  // One control step: from the state at start_ns, constant acceleration until
+  // start_ns + accel_ns, then at rest at `rest_at` (when it lands on the goal within the step).
+  struct Step {
+    std::int64_t start_ns = 0, end_ns = 0, accel_ns = 0;
+    Eigen::Vector2d p0 = Eigen::Vector2d::Zero(), v0 = Eigen::Vector2d::Zero();
+    Eigen::Vector2d accel = Eigen::Vector2d::Zero(), rest_at = Eigen::Vector2d::Zero();
+  };
+  void integrate_to(std::int64_t t_ns);
+  void adopt(const setpoint::Setpoint& target);
+  void record_throw(const Throw& t);
+  Eigen::Vector2d goal_at(std::int64_t t_ns) const;
+  Step plan_step(std::int64_t start_ns, const Eigen::Vector2d& p0, const Eigen::Vector2d& v0) const;
+  static void state_at(const Step& step, std::int64_t t_ns, Eigen::Vector2d& p, Eigen::Vector2d& v);
+
+  Step step_;
+  bool have_step_ = false;
+  std::vector<char> setpoint_seen_;  // per throw (impact order): a setpoint was attributed to it
   Eigen::Vector2d position_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d velocity_ = Eigen::Vector2d::Zero();
   std::vector<ThrowOutcome> outcomes_;
