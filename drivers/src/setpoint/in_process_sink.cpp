@@ -1,6 +1,7 @@
 // InProcessSink: a single-writer, single-reader latest-value mailbox. The setpoint is stored as
 // atomic 64-bit words under a seqlock, so neither side ever waits for the other and there is
-// no data race for the sanitizers to find (every shared byte is an atomic).
+// no data race for the sanitizers to find (every shared byte is an atomic). On x86 the
+// acquire/release word accesses cost nothing over relaxed ones.
 #include <array>
 #include <bit>
 #include <type_traits>
@@ -24,10 +25,10 @@ void InProcessSink::offer(const Setpoint& setpoint) noexcept {
     replaced_.fetch_add(1, std::memory_order_relaxed);
   }
   version_.store(version + 1, std::memory_order_relaxed);
-  // The odd version must be visible before any word changes.
-  std::atomic_thread_fence(std::memory_order_release);
+  // Release on each word (not a fence: ThreadSanitizer cannot model fences): a reader that
+  // sees a new word also sees the odd version on its second version read.
   const auto words = std::bit_cast<Words>(setpoint);
-  for (std::size_t i = 0; i < kWords; ++i) words_[i].store(words[i], std::memory_order_relaxed);
+  for (std::size_t i = 0; i < kWords; ++i) words_[i].store(words[i], std::memory_order_release);
   version_.store(version + 2, std::memory_order_release);
   unclaimed_version_.store(version + 2, std::memory_order_release);
   offered_.fetch_add(1, std::memory_order_relaxed);
@@ -50,8 +51,8 @@ std::optional<Setpoint> InProcessSink::take() noexcept {
     // (and so claimed) this one: look again.
     if (before != unclaimed) continue;
     Words words;
-    for (std::size_t i = 0; i < kWords; ++i) words[i] = words_[i].load(std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_acquire);
+    // Acquire on each word keeps the second version read after all of them.
+    for (std::size_t i = 0; i < kWords; ++i) words[i] = words_[i].load(std::memory_order_acquire);
     if (version_.load(std::memory_order_relaxed) != before) continue;  // torn: retry
     // The copy is consistent; it is ours only if the writer has not claimed it meanwhile.
     if (unclaimed_version_.compare_exchange_strong(unclaimed, 0, std::memory_order_acq_rel)) {

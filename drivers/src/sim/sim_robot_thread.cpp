@@ -59,9 +59,9 @@ void SimRobotThread::stop() noexcept {
 void SimRobotThread::publish_position(const Eigen::Vector2d& p) noexcept {
   const std::uint64_t version = position_version_.load(std::memory_order_relaxed);
   position_version_.store(version + 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
-  position_words_[0].store(std::bit_cast<std::uint64_t>(p.x()), std::memory_order_relaxed);
-  position_words_[1].store(std::bit_cast<std::uint64_t>(p.y()), std::memory_order_relaxed);
+  // Release/acquire on the words instead of fences (which ThreadSanitizer cannot model).
+  position_words_[0].store(std::bit_cast<std::uint64_t>(p.x()), std::memory_order_release);
+  position_words_[1].store(std::bit_cast<std::uint64_t>(p.y()), std::memory_order_release);
   position_version_.store(version + 2, std::memory_order_release);
 }
 
@@ -69,9 +69,8 @@ Eigen::Vector2d SimRobotThread::board_position() const {
   for (;;) {
     const std::uint64_t before = position_version_.load(std::memory_order_acquire);
     if (before & 1U) continue;
-    const auto x = position_words_[0].load(std::memory_order_relaxed);
-    const auto y = position_words_[1].load(std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_acquire);
+    const auto x = position_words_[0].load(std::memory_order_acquire);
+    const auto y = position_words_[1].load(std::memory_order_acquire);
     if (position_version_.load(std::memory_order_relaxed) == before) {
       return {std::bit_cast<double>(x), std::bit_cast<double>(y)};
     }
