@@ -72,7 +72,9 @@ struct Received {
 };
 
 // Queues the whole pool, starts, collects until the finite run is over, re-queuing every buffer
-// (refilled with the sentinel) as a capture thread would.
+// (refilled with the sentinel) as a capture thread would. A loaded machine can starve the test
+// thread for 100+ ms (seen), so the runs that expect every frame get a buffer per frame:
+// finite_run() and a pool of frames_in(cfg).
 std::vector<Received> run(SimulatedCamera& cam, Pool& pool, std::int64_t last_sequence,
                           const std::function<void(const Received&)>& on_frame = {}) {
   for (std::uint32_t i = 0; i < pool.memory.size(); ++i) EXPECT_TRUE(cam.queue_buffer(pool.buffer(i)));
@@ -93,6 +95,11 @@ std::vector<Received> run(SimulatedCamera& cam, Pool& pool, std::int64_t last_se
   }
   cam.stop();
   EXPECT_EQ(cam.last_sequence_done(), last_sequence);
+  std::int64_t longest_gap = 0;
+  for (std::size_t i = 1; i < got.size(); ++i)
+    longest_gap = std::max(longest_gap, got[i].returned_ns - got[i - 1].returned_ns);
+  EXPECT_EQ(cam.counters().underruns, 0u) << "the test thread did not re-queue buffers in time; longest gap "
+                                           << longest_gap / 1000 << " us";
   return got;
 }
 
@@ -117,18 +124,25 @@ const Rig& rig() {
 
 const std::size_t kFullBytes = 320 * 240;
 
+SimCameraConfig finite_run(std::int64_t last_sequence) {
+  SimCameraConfig cfg;
+  cfg.last_sequence = last_sequence;
+  cfg.queue_capacity = 64;
+  return cfg;
+}
+std::size_t frames_in(const SimCameraConfig& cfg) { return static_cast<std::size_t>(cfg.last_sequence + 1); }
+
 TEST(SimCamera, DeliversEveryTriggerWithItsTimestampsAndTheRenderersPixels) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
+  SimCameraConfig cfg = finite_run(39);
   cfg.camera = 1;
-  cfg.last_sequence = 39;
   cfg.link_bits_per_s = 1e9;
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
   EXPECT_EQ(cam.info().name, "sim1");
   EXPECT_EQ(cam.info().sensor_width, 320);
   EXPECT_EQ(cam.info().sensor_height, 240);
-  Pool pool(4, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   const std::vector<Received> got = run(cam, pool, cfg.last_sequence);
 
   ASSERT_EQ(got.size(), 40u);
@@ -166,27 +180,26 @@ TEST(SimCamera, DeliversEveryTriggerWithItsTimestampsAndTheRenderersPixels) {
 TEST(SimCamera, PartialReadoutRendersOnlyTheRequestedWindowAndRequestsApplyLater) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 29;
+  SimCameraConfig cfg = finite_run(59);  // 55 frames after the request: slack for a starved test thread
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
   // Odd offsets round down to even, growing the window so it still covers the request.
   ASSERT_TRUE(cam.request_window(SensorWindow{37, 51, 128, 128}));
   const SensorWindow first{36, 50, 129, 129};
   const SensorWindow clipped{250, 180, 70, 60};  // 128x128 at (250,180) clipped to 320x240
   std::int64_t requested_after = -1;
-  Pool pool(4, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   const std::vector<Received> got = run(cam, pool, cfg.last_sequence, [&](const Received& rec) {
-    if (rec.frame.trigger_sequence == 9) {
-      requested_after = now_ns();
+    if (rec.frame.trigger_sequence == 4) {
       EXPECT_TRUE(cam.request_window(SensorWindow{250, 180, 128, 128}));
+      requested_after = now_ns();  // taken after the request: a bound however the thread is preempted
     }
   });
-  ASSERT_EQ(got.size(), 30u);
+  ASSERT_EQ(got.size(), 60u);
   std::int64_t first_clipped = -1;
   for (const Received& rec : got) {
     const CapturedFrame& f = rec.frame;
     SCOPED_TRACE(f.trigger_sequence);
-    if (f.trigger_sequence <= 9) {
+    if (f.trigger_sequence <= 4) {
       EXPECT_EQ(f.window, first);
     } else if (f.window == clipped) {
       if (first_clipped < 0) first_clipped = f.trigger_sequence;
@@ -194,13 +207,13 @@ TEST(SimCamera, PartialReadoutRendersOnlyTheRequestedWindowAndRequestsApplyLater
       // Still the old window: only an exposure that began before the request may read it.
       EXPECT_EQ(f.window, first);
       EXPECT_LT(first_clipped, 0);  // once applied, it stays
-      EXPECT_LT(f.exposure_start_ns, requested_after + 1'000'000);
+      EXPECT_LT(f.exposure_start_ns, requested_after);
     }
     EXPECT_EQ(f.bytes, static_cast<std::uint32_t>(f.window.width * f.window.height));
     EXPECT_TRUE(window_pixels_equal(rec, expected_pixels(r, clock, 0, f)));
     EXPECT_TRUE(tail_untouched(rec));  // no byte past the window was produced
   }
-  EXPECT_GT(first_clipped, 9);
+  EXPECT_GT(first_clipped, 4);
   EXPECT_EQ(cam.counters().window_changes, 2u);
 
   // The same window inside a full-frame render: partial readout is not a different picture.
@@ -216,11 +229,10 @@ TEST(SimCamera, PartialReadoutRendersOnlyTheRequestedWindowAndRequestsApplyLater
 TEST(SimCamera, EmptyOrOffSensorRequestsMeanTheFullFrame) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 3;
+  SimCameraConfig cfg = finite_run(3);
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
   ASSERT_TRUE(cam.request_window(SensorWindow{400, 10, 64, 64}));  // wholly right of the sensor
-  Pool pool(4, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   const std::vector<Received> got = run(cam, pool, cfg.last_sequence);
   ASSERT_EQ(got.size(), 4u);
   for (const Received& rec : got) EXPECT_EQ(rec.frame.window, (SensorWindow{0, 0, 320, 240}));
@@ -229,8 +241,7 @@ TEST(SimCamera, EmptyOrOffSensorRequestsMeanTheFullFrame) {
 TEST(SimCamera, UnderrunsAreCountedAndBuffersComeBackAfterStop) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 9;
+  SimCameraConfig cfg = finite_run(9);
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
   // Two buffers too small for a full frame: taken, rejected, the frames lost.
   std::vector<std::uint8_t> small(1000);
@@ -287,11 +298,10 @@ TEST(SimCamera, StopDuringALongSleepIsPromptAndReturnsEveryQueuedBuffer) {
 TEST(SimCamera, DropsWithProbabilityOneNeverDeliver) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 9;
+  SimCameraConfig cfg = finite_run(9);
   cfg.drop_probability = 1.0;
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
-  Pool pool(4, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   EXPECT_TRUE(run(cam, pool, cfg.last_sequence).empty());
   const auto c = cam.counters();
   EXPECT_EQ(c.sensor_drops, 10u);
@@ -302,11 +312,10 @@ TEST(SimCamera, DropsWithProbabilityOneNeverDeliver) {
 TEST(SimCamera, IncompleteFramesLoseTheirLastRows) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 9;
+  SimCameraConfig cfg = finite_run(9);
   cfg.incomplete_probability = 1.0;
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
-  Pool pool(4, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   const std::vector<Received> got = run(cam, pool, cfg.last_sequence);
   ASSERT_EQ(got.size(), 10u);
   std::set<int> cut_rows;
@@ -332,12 +341,11 @@ TEST(SimCamera, IncompleteFramesLoseTheirLastRows) {
 TEST(SimCamera, LateFramesArriveLateNsAfterTheirTransfer) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 9;
+  SimCameraConfig cfg = finite_run(9);
   cfg.late_probability = 1.0;
   cfg.late_ns = 20'000'000;
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
-  Pool pool(8, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   const std::vector<Received> got = run(cam, pool, cfg.last_sequence);
   ASSERT_EQ(got.size(), 10u);
   for (const Received& rec : got) {
@@ -357,14 +365,13 @@ struct FaultRun {
 FaultRun run_mixed_faults() {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();
-  SimCameraConfig cfg;
-  cfg.last_sequence = 59;
+  SimCameraConfig cfg = finite_run(59);
   cfg.drop_probability = 0.2;
   cfg.incomplete_probability = 0.2;
   cfg.late_probability = 0.2;
   cfg.late_ns = 20'000'000;
   SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
-  Pool pool(12, kFullBytes);
+  Pool pool(frames_in(cfg), kFullBytes);
   FaultRun out;
   std::int64_t highest = -1;
   for (const Received& rec : run(cam, pool, cfg.last_sequence)) {
@@ -419,8 +426,7 @@ TEST(SimCamera, HotPathCallsDoNotAllocate) {
   {
     // Frames handed over by wait_frame, counted once the finite run's sensor has finished.
     const TriggerClock clock = r.clock();
-    SimCameraConfig cfg;
-    cfg.last_sequence = 4;
+    SimCameraConfig cfg = finite_run(4);
     SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
     Pool pool(8, kFullBytes);
     for (std::uint32_t i = 0; i < 8; ++i) ASSERT_TRUE(cam.queue_buffer(pool.buffer(i)));
