@@ -45,7 +45,7 @@ robot:
 detector:
   implementation: best            # best|reference|scalar|avx2|avx512 (all find the same candidates)
   workers: 2                      # 1..16
-  priority: 70
+  priority: 75
   cpus: []                        # for every worker without a list of its own
   # worker0_cpus: [2]             # per worker (worker0_cpus .. worker15_cpus); [] = use cpus
   # worker1_cpus: [3]
@@ -63,7 +63,7 @@ detector:
 
 # The tracker thread: stereo pairing of candidates and the multi-trajectory Kalman tracker.
 tracker:
-  priority: 75
+  priority: 70
   cpus: []
   max_gap_m: 0.02                 # viewlines further apart saw different things
   volume_min: [-1.5, -1.5, 0.02]  # working volume (m); triangulations outside are not darts
@@ -93,7 +93,8 @@ roi:
 
 # Stereo pairing of the two cameras' frames of one trigger.
 pairing:
-  max_wait_ms: 4                  # wait this long for a missing partner, then go on
+  max_wait_ms: 15                 # wait this long for a missing partner, then go on
+  spin_ms: 0.3                    # poll for the partner this long before sleeping
 
 # Shared-memory transport of the frames.
 shm:

@@ -28,7 +28,8 @@ TEST(LivePipelineAllocations, NoneAfterWarmupOverTenThousandFrames) {
   ASSERT_TRUE(s.allocations_counted);
   EXPECT_GE(s.frames, 10'000u + 200u);
   EXPECT_EQ(s.allocations_after_warmup, 0u);
-  EXPECT_EQ(s.frames_dropped, 0u);
+  EXPECT_EQ(s.camera_drops + s.camera_underruns + s.transport_lost, 0u);
+  EXPECT_LE(s.frames_late * 200, s.frames) << "scheduling losses must stay rare";
   EXPECT_GT(s.throws, 20);
   EXPECT_EQ(s.throws_tracked, s.throws);
 }

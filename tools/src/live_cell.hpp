@@ -19,9 +19,11 @@ namespace dartcatch::tools {
 
 class LiveSimCell {
  public:
-  // Scene time 0 is host time `epoch_ns`. With duration_s > 0 the cameras stop after the last
-  // trigger of that duration, and the scene holds the throws that land within it.
-  LiveSimCell(const RunConfig& config, std::int64_t epoch_ns);
+  // Scene time 0 (the first trigger) is `start_margin_ns` after the cell is built — after the
+  // slow part (painting the backgrounds), so the cameras never start behind their triggers.
+  // With duration_s > 0 the cameras stop after the last trigger of that duration, and the
+  // scene holds the throws that land within it.
+  LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns);
 
   std::vector<camera::Camera*> cameras();
   std::vector<CameraModel> camera_models() const;

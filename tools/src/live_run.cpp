@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdint>
 #include <thread>
 
@@ -16,15 +17,20 @@ namespace dartcatch::tools {
 
 namespace {
 
+// CLOCK_MONOTONIC, the cameras' and the pipeline's time base (steady_clock is the same clock on
+// Linux, but say it).
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 // Allocations before this much run time are start-up (first frames, first track).
 constexpr std::int64_t kWarmupNs = 1'000'000'000;
-// Time between building the cell and its first trigger, for the threads to start.
-constexpr std::int64_t kStartMarginNs = 300'000'000;
+// Time between building the cell and its first trigger: the pipeline's set-up (shared memory
+// pre-faulted and locked, buffers, threads) takes a few hundred ms; with 300 ms the first
+// frames were rendered late, back to back, and ran out of buffers.
+constexpr std::int64_t kStartMarginNs = 1'500'000'000;
 
 void say(const std::function<void(const std::string&)>& to, const std::string& what) {
   if (to) to(what);
@@ -48,6 +54,8 @@ RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::Live
   s.frames_incomplete = c.frames_incomplete;
   s.triggers_processed = c.triggers_processed;
   s.triggers_partial = c.triggers_partial;
+  s.frames_paired = c.frames_paired;
+  s.frames_detected = c.frames_detected;
   s.throws = static_cast<int>(outcomes.size());
   for (const auto& o : outcomes) {
     s.throws_tracked += o.had_setpoint ? 1 : 0;
@@ -64,6 +72,7 @@ RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::Live
   s.roi_fraction = seen == 0 ? 0.0 : static_cast<double>(c.windowed_frames) / static_cast<double>(seen);
   s.roi_engagements = c.roi_engagements;
   s.roi_engage_frames_max = static_cast<int>(c.roi_engage_frames_max);
+  s.complete_to_worker = summarise(lat.complete_to_worker);
   s.complete_to_detection = summarise(lat.complete_to_detection);
   s.detection_to_track = summarise(lat.detection_to_track);
   s.track_to_setpoint = summarise(lat.track_to_setpoint);
@@ -79,8 +88,8 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   if (auto valid = validate_run_config(config); !valid) return std::unexpected(valid.error());
   for (const std::string& w : rt::lock_and_prefault_memory(512 * 1024, 64 << 20).warnings) say(hooks.warning, w);
 
-  const std::int64_t epoch = now_ns() + kStartMarginNs;
-  LiveSimCell cell(config, epoch);
+  LiveSimCell cell(config, kStartMarginNs);
+  const std::int64_t epoch = cell.epoch_ns();
   auto pipeline = rt::LivePipeline::create(config.pipeline, cell.cameras(), cell.camera_models(), cell.sink());
   if (!pipeline) return std::unexpected(pipeline.error());
   rt::LivePipeline& live = **pipeline;

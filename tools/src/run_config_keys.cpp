@@ -466,6 +466,7 @@ void build_specs() {
 
   milliseconds("pairing.max_wait_ms", FIELD(pipeline.pairing.max_wait_ns),
                closed(0.0, 1000.0));
+  milliseconds("pairing.spin_ms", FIELD(pipeline.pairing.spin_ns), closed(0.0, 10.0));
 
   integer("shm.pool_slots", FIELD(pipeline.pool_slots), 4, 1024);
   text("shm.prefix", FIELD(pipeline.shm_prefix), shm_prefix_problem);

@@ -63,6 +63,7 @@ std::string format_summary(const RunSummary& s) {
                 static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late),
                 s.allocations_counted ? std::to_string(s.allocations_after_warmup).c_str() : "not counted");
   std::string out = head;
+  stage_line(out, "frame complete -> worker has it", s.complete_to_worker);
   stage_line(out, "frame complete -> detection", s.complete_to_detection);
   stage_line(out, "detection -> track update", s.detection_to_track);
   stage_line(out, "track update -> setpoint", s.track_to_setpoint);
@@ -83,8 +84,9 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
                static_cast<unsigned long long>(s.frames_incomplete), s.throws, s.throws_tracked,
                static_cast<unsigned long long>(s.setpoints));
   std::fprintf(f, "  \"catches\": %d,\n", s.catches);
-  std::fprintf(f, "  \"triggers_processed\": %llu,\n  \"triggers_partial\": %llu,\n",
-               static_cast<unsigned long long>(s.triggers_processed), static_cast<unsigned long long>(s.triggers_partial));
+  std::fprintf(f, "  \"triggers_processed\": %llu,\n  \"triggers_partial\": %llu,\n  \"frames_paired\": %llu,\n",
+               static_cast<unsigned long long>(s.triggers_processed), static_cast<unsigned long long>(s.triggers_partial),
+               static_cast<unsigned long long>(s.frames_paired));
   std::fprintf(f, "  \"dropped\": {\"camera\": %llu, \"no_buffer\": %llu, \"transport\": %llu, \"late\": %llu},\n",
                static_cast<unsigned long long>(s.camera_drops), static_cast<unsigned long long>(s.camera_underruns),
                static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late));
@@ -98,6 +100,7 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
   std::fprintf(f, "  \"pixels_per_frame\": {\"roi\": %.1f, \"full_frame\": %.1f},\n  \"roi_fraction\": %.4f,\n",
                s.pixels_per_frame_roi, s.pixels_per_frame_full, s.roi_fraction);
   std::fprintf(f, "  \"latency_us\": {\n");
+  stage_json(f, "frame_complete_to_worker", s.complete_to_worker, false);
   stage_json(f, "frame_complete_to_detection", s.complete_to_detection, false);
   stage_json(f, "detection_to_track_update", s.detection_to_track, false);
   stage_json(f, "track_update_to_setpoint", s.track_to_setpoint, false);

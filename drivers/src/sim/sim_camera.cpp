@@ -2,6 +2,7 @@
 
 #include <linux/futex.h>
 #include <pthread.h>
+#include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -179,7 +180,11 @@ void SimulatedCamera::State::deliver_due(std::int64_t now) {
       ++i;
       continue;
     }
-    const CapturedFrame& f = pending[i].frame;
+    CapturedFrame& f = pending[i].frame;
+    // Complete when the frame is in memory and announced: never before the transfer ends, and
+    // no earlier than this thread got here (a woken-up-late sensor thread is the camera being
+    // late, not the pipeline).
+    f.complete_ns = std::max(f.complete_ns, now);
     frames.fetch_add(1, std::memory_order_relaxed);
     if (f.status == FrameStatus::incomplete) incomplete.fetch_add(1, std::memory_order_relaxed);
     delivered.push(f);  // room was reserved when the buffer was taken
@@ -326,6 +331,8 @@ Result<void> SimulatedCamera::start() {
   try {
     s.sensor = std::thread([&s] {
       pthread_setname_np(pthread_self(), ("sensor-" + s.info.name).substr(0, 15).c_str());
+      // Wake at the frame times, not up to the default 50 us slack after them.
+      prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
       s.run();
     });
   } catch (const std::system_error& e) {

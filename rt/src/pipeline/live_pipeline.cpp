@@ -158,6 +158,7 @@ PipelineCounters LivePipeline::counters() const {
   for (const shm::Publisher& p : state_->publishers) c.frames_lost_in_transport += p.counters().ring_full_drops.load();
   c.triggers_processed = a.triggers_processed.load();
   c.triggers_partial = a.triggers_partial.load();
+  c.frames_paired = a.frames_paired.load();
   c.frames_late = a.frames_late.load();
   c.setpoints = a.setpoints.load();
   c.windowed_frames = a.windowed_frames.load();

@@ -11,6 +11,13 @@ namespace {
 
 constexpr std::int64_t kWaitSliceNs = 5'000'000;
 
+// Tells the core this is a spin-wait (frees the sibling hyper-thread, saves power).
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 const TrackPrediction* best_prediction(std::span<const TrackPrediction> predictions) {
   const TrackPrediction* best = nullptr;
   for (const TrackPrediction& p : predictions) {
@@ -28,6 +35,7 @@ void LivePipeline::State::tracker_loop() {
   std::array<SensorWindow, kMaxCameras> requested{};
   std::int64_t previous_trigger_ns = 0, previous_sequence = -1, period_ns = 10'000'000;
   std::uint32_t setpoint_sequence = 0;
+  std::int64_t spin_until = 0;  // poll (not sleep) for a waiting trigger's partner until then
   std::uint64_t started_before = 0;
   std::int64_t searching_since_start = -1;  // sequence of the latest track start while searching
   const auto cameras_n = static_cast<std::size_t>(camera_count);
@@ -37,12 +45,31 @@ void LivePipeline::State::tracker_loop() {
   while (running.load(std::memory_order_relaxed)) {
     std::int64_t timeout = kWaitSliceNs;
     if (const auto deadline = pairing->next_deadline()) timeout = std::clamp<std::int64_t>(*deadline - monotonic_ns(), 0, kWaitSliceNs);
-    if (timeout > 0) tracker_bell.wait(timeout);
-
     std::int64_t now = monotonic_ns();
     DetectionMessage message;
+    bool got = false;
+    // A trigger waiting for its partner: poll for it a short while instead of paying a wake-up.
+    if (pairing->pending() > 0 && spin_until > now) {
+      while (!got && now < spin_until) {
+        for (auto& queue : to_tracker) {
+          while (queue->pop(message)) {
+            pairing->add(message, now);
+            got = true;
+          }
+        }
+        if (!got) {
+          cpu_relax();
+          now = monotonic_ns();
+        }
+      }
+    }
+    if (!got && timeout > 0) tracker_bell.wait(timeout);
+    now = monotonic_ns();
     for (auto& queue : to_tracker) {
-      while (queue->pop(message)) pairing->add(message, now);
+      while (queue->pop(message)) {
+        if (pairing->pending() == 0) spin_until = now + config.pairing.spin_ns;  // a new trigger begins
+        pairing->add(message, now);
+      }
     }
     counters.frames_late.store(pairing->counters().late_frames_dropped, std::memory_order_relaxed);
 
@@ -69,6 +96,7 @@ void LivePipeline::State::tracker_loop() {
         last_complete = std::max(last_complete, f.times.frame_complete_ns);
         last_detection = std::max(last_detection, f.times.detection_done_ns);
         latencies.complete_to_detection.add(f.times.detection_done_ns - f.times.frame_complete_ns);
+        latencies.complete_to_worker.add(f.times.captured_ns - f.times.frame_complete_ns);
       }
 
       const auto predictions = tracker->process(trigger->trigger_ns, {per_camera.data(), cameras_n});
@@ -84,7 +112,16 @@ void LivePipeline::State::tracker_loop() {
         }
         searching_since_start = -1;
       }
-      if (started_total > started_before && !all_windowed) searching_since_start = trigger->trigger_sequence;
+      // A track starts when a trajectory can first predict: its second measurement.
+      if (!all_windowed) {
+        const TrajectoryManager& tm = tracker->trajectories();
+        for (std::size_t k = 0; k < tm.trajectory_count(); ++k) {
+          const TrajectoryView v = tm.trajectory(k);
+          if (v.initialised && v.measurements == 2 && v.last_update_ns >= trigger->trigger_ns - period_ns / 2) {
+            searching_since_start = trigger->trigger_sequence;
+          }
+        }
+      }
       started_before = started_total;
 
       std::int64_t setpoint_ns = 0;
@@ -159,6 +196,7 @@ void LivePipeline::State::tracker_loop() {
       }
 
       counters.triggers_processed.fetch_add(1, std::memory_order_relaxed);
+      counters.frames_paired.fetch_add(static_cast<std::uint64_t>(trigger->cameras_present), std::memory_order_relaxed);
       if (trigger->cameras_present < camera_count) counters.triggers_partial.fetch_add(1, std::memory_order_relaxed);
       pairing->pop();
       now = monotonic_ns();

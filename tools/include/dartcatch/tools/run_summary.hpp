@@ -35,11 +35,13 @@ struct RunSummary {
   int roi_engage_frames_max = 0;         // most frames from a track start to windowed readout
   std::uint64_t triggers_processed = 0;  // by the tracker
   std::uint64_t triggers_partial = 0;    // without every camera's frame
+  std::uint64_t frames_paired = 0;       // frames in processed triggers
+  std::uint64_t frames_detected = 0;     // frames the detector ran on (complete ones)
   std::uint64_t frames_late = 0;         // arrived after their trigger was processed
   std::uint64_t camera_underruns = 0;    // a trigger found no free buffer
   std::uint64_t camera_drops = 0;        // lost by the camera itself
   std::uint64_t transport_lost = 0;      // shm ring or worker queue full
-  StageSummary complete_to_detection, detection_to_track, track_to_setpoint, complete_to_setpoint,
+  StageSummary complete_to_worker, complete_to_detection, detection_to_track, track_to_setpoint, complete_to_setpoint,
       complete_to_setpoint_roi, trigger_to_setpoint;
 };
 

@@ -16,7 +16,7 @@ struct FrameTimes {
   std::int64_t trigger_ns = 0;
   std::int64_t exposure_start_ns = 0;
   std::int64_t frame_complete_ns = 0;  // the camera had the last byte in memory
-  std::int64_t captured_ns = 0;        // the capture thread published it
+  std::int64_t captured_ns = 0;        // a detector worker took it from the ring
   std::int64_t detection_done_ns = 0;
 };
 

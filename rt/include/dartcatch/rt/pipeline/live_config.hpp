@@ -27,8 +27,15 @@ struct RoiConfig {
 
 struct PairingConfig {
   // How long the tracker waits for a trigger's missing partner frame after the first one
-  // arrived; then it goes on with what it has (docs/pipeline.md, "Pairing").
-  std::int64_t max_wait_ns = 4'000'000;
+  // arrived; then it goes on with what it has (docs/pipeline.md, "Pairing"). A partner that is
+  // really missing costs no wait (a newer complete trigger releases the lone frame at once),
+  // so this only has to outlast a stalled thread: this VM stalls threads for several ms a few
+  // times a minute, which 4 ms did not outlast.
+  std::int64_t max_wait_ns = 15'000'000;
+  // While a trigger waits for its partner, the tracker polls for it this long before it sleeps:
+  // the partner usually comes within tens of µs, and a futex wake-up costs about as much on
+  // this VM (docs/pipeline.md, "Latency").
+  std::int64_t spin_ns = 300'000;
 };
 
 struct LivePipelineConfig {
@@ -39,9 +46,11 @@ struct LivePipelineConfig {
   PairingConfig pairing{};
   int detector_workers = 2;
   ThreadPlacement capture{"dc-capture", 80, {}};   // one such thread per camera
-  ThreadPlacement detector_thread{"dc-detect", 70, {}};
+  // Workers above the tracker: the tracker polls briefly for a partner frame, and that poll
+  // must never keep a worker off its CPU (docs/pipeline.md, "Threads").
+  ThreadPlacement detector_thread{"dc-detect", 75, {}};
   std::vector<std::vector<int>> worker_cpus;        // per worker; missing entries: detector_thread.cpus
-  ThreadPlacement tracker{"dc-tracker", 75, {}};
+  ThreadPlacement tracker{"dc-tracker", 70, {}};
   std::uint32_t pool_slots = 16;                    // frame slots per camera segment
   std::string shm_prefix = "/dartcatch";            // segments <prefix>-cam<N>
 };

@@ -32,6 +32,7 @@ struct PipelineCounters {
   std::uint64_t frames_lost_in_transport = 0;  // shm ring full or worker->tracker queue full
   std::uint64_t triggers_processed = 0;
   std::uint64_t triggers_partial = 0;   // processed without every camera's frame
+  std::uint64_t frames_paired = 0;      // frames that went into processed triggers
   std::uint64_t frames_late = 0;        // arrived after their trigger was processed: dropped
   std::uint64_t setpoints = 0;
   std::uint64_t windowed_frames = 0;    // frames that were ROI windows
@@ -39,8 +40,9 @@ struct PipelineCounters {
   std::uint64_t windowed_pixels = 0;    // pixels processed in windowed frames
   std::uint64_t full_pixels = 0;
   std::uint64_t tracks_started = 0;
-  // ROI engagement: frames from the most recent track start (while searching full frames) to
-  // the first trigger whose frames were all windows.
+  // ROI engagement: frames from the most recent track start (a trajectory's second
+  // measurement, when it can first predict) while searching full frames, to the first trigger
+  // whose frames were all windows.
   std::uint64_t roi_engagements = 0;
   std::uint64_t roi_engage_frames_max = 0;
 };
@@ -48,6 +50,7 @@ struct PipelineCounters {
 // Latency per stage (µs), from the frames' timestamps, measured on the tracker thread.
 struct StageLatencies {
   LatencyHistogram complete_to_detection;   // frame complete -> detector done (per frame)
+  LatencyHistogram complete_to_worker;      // frame complete -> a worker has it (the hand-offs)
   LatencyHistogram detection_to_track;      // last detector done -> tracker done (per trigger)
   LatencyHistogram track_to_setpoint;       // tracker done -> setpoint handed to the sink
   LatencyHistogram complete_to_setpoint;    // last frame complete -> setpoint (per setpoint)
