@@ -13,8 +13,17 @@
 namespace dartcatch {
 namespace {
 
+// Under a sanitizer the simulated cameras render several times slower: a lower frame rate
+// keeps them real-time, so what is tested is the pipeline, not the renderer's speed.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+constexpr double kFps = 25.0;
+#else
+constexpr double kFps = 100.0;
+#endif
+
 tools::RunConfig cell(double seconds, int throws, std::uint64_t seed) {
   tools::RunConfig config;
+  config.sim.scene.fps = kFps;
   config.duration_s = seconds;
   config.sim.scene.seed = seed;
   config.sim.scene.throws = throws;

@@ -18,21 +18,24 @@ namespace {
 // and i + 1 never leave the row's buffer.
 constexpr std::size_t kMaskPad = 64;
 constexpr int kMaskSlots = 4;  // three rolling rows and one row of zeros
-// Rows of the image requested ahead of the row being classified. A window of a full frame has
-// its rows a sensor width apart, which the hardware prefetchers follow poorly; from cold memory
-// that was most of a 128x128 window's time.
-constexpr int kPrefetchRows = 8;
-
-void prefetch_row(const BayerView& image, int row) {
-  if (row >= image.height) return;
-  const std::uint8_t* p = image.row(row);
-  // Every cache line the row touches, including a partial first and last one.
-  const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t{63};
-  const std::uintptr_t last = reinterpret_cast<std::uintptr_t>(p + image.width - 1);
-  for (std::uintptr_t line = first; line <= last; line += 64) __builtin_prefetch(reinterpret_cast<const void*>(line));
-}
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
+// A window this small is read once, line by line, before it is processed. Its rows are a
+// sensor width apart, which the hardware prefetchers follow poorly; loading every line up
+// front lets the loads overlap (measured on a 128x128 window of a cold full frame: 12.0 us
+// as it came, 9.1 us with software prefetches of every line, 4.9 us read first). A full frame
+// is contiguous and streamed by the prefetchers, so it is not worth it there.
+constexpr std::size_t kReadFirstBytes = 64 * 1024;
+
+void read_every_line(const BayerView& image) {
+  std::uint32_t sum = 0;
+  for (int y = 0; y < image.height; ++y) {
+    const std::uint8_t* row = image.row(y);
+    for (int x = 0; x < image.width; x += 64) sum += row[x];
+    sum += row[image.width - 1];  // the row's last line, when it starts mid-line
+  }
+  asm volatile("" : : "r"(sum));  // the loads are the point: keep them
+}
 
 }  // namespace
 
@@ -137,7 +140,9 @@ void FastDetector::run_pixel_stages(const BayerView& image) {
   row_of_[0] = 0;
 
   int filtered = 0;
-  for (int r = 0; r < kPrefetchRows; ++r) prefetch_row(image, r);
+  if (static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) <= kReadFirstBytes) {
+    read_every_line(image);
+  }
   classify(0);
   if (plane_h_ > 1) classify(1);
   for (int j = 0; j < plane_h_; ++j) {
@@ -151,8 +156,7 @@ void FastDetector::run_pixel_stages(const BayerView& image) {
     } else {
       row_of_[j + 1] = row_of_[j];
     }
-    // Row j - 1's slot is free now: it takes row j + 2 (image rows j + 2 and j + 3).
-    prefetch_row(image, j + 3 + kPrefetchRows);
+    // Row j - 1's slot is free now: it takes row j + 2.
     if (j + 2 < plane_h_) classify(j + 2);
   }
   stats_.dart_pixels = dart;
