@@ -13,17 +13,25 @@
 namespace dartcatch {
 namespace {
 
-// Under a sanitizer the simulated cameras render several times slower: a lower frame rate
-// keeps them real-time, so what is tested is the pipeline, not the renderer's speed.
+// Under a sanitizer the cameras' rendering and the detector run several times slower: a lower
+// frame rate and a longer pairing wait keep the run real-time, so what a sanitizer checks is
+// the pipeline's memory and threads, not its speed.
+// At 10 fps a throw gives too few frames to track and window it, so those checks are the
+// plain build's; a sanitizer build checks the accounting (and reports races and memory errors).
 #if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
-constexpr double kFps = 25.0;
+constexpr double kFps = 10.0;
+constexpr std::int64_t kPairingWaitNs = 300'000'000;
+constexpr bool kRealRate = false;
 #else
 constexpr double kFps = 100.0;
+constexpr std::int64_t kPairingWaitNs = rt::PairingConfig{}.max_wait_ns;
+constexpr bool kRealRate = true;
 #endif
 
 tools::RunConfig cell(double seconds, int throws, std::uint64_t seed) {
   tools::RunConfig config;
   config.sim.scene.fps = kFps;
+  config.pipeline.pairing.max_wait_ns = kPairingWaitNs;
   config.duration_s = seconds;
   config.sim.scene.seed = seed;
   config.sim.scene.throws = throws;
@@ -43,7 +51,7 @@ tools::LiveRunResult run(const tools::RunConfig& config) {
 // Every frame a camera was triggered for is accounted for: delivered and processed, or counted
 // where it was lost.
 void expect_every_frame_accounted_for(const tools::RunSummary& s) {
-  EXPECT_EQ(s.triggers * 2, s.frames + s.camera_drops + s.camera_underruns);
+  EXPECT_EQ(s.camera_frames, s.frames + s.camera_drops + s.camera_underruns);
   EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.transport_lost);
   EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.transport_lost);
 }
@@ -61,6 +69,7 @@ TEST(LivePipeline, SimulatedCellLosesNothingTracksEveryThrowAndEngagesRoi) {
   EXPECT_EQ(s.camera_drops + s.camera_underruns + s.transport_lost, 0u) << "nothing lost by design";
   expect_scheduling_losses_rare(s);
   EXPECT_LE(s.triggers_partial, s.frames_late) << "a trigger goes on alone only when its partner is late";
+  if (!kRealRate) GTEST_SKIP() << "tracking and ROI need the real frame rate (sanitizer build)";
   ASSERT_GE(s.throws, 5);
   EXPECT_EQ(s.throws_tracked, s.throws);
   EXPECT_GT(s.catches, 0);
@@ -74,21 +83,21 @@ TEST(LivePipeline, SimulatedCellLosesNothingTracksEveryThrowAndEngagesRoi) {
 TEST(LivePipeline, ALatePartnerFrameIsWaitedForWithinTheBoundAndDroppedBeyondIt) {
   tools::RunConfig within = cell(3.0, 3, 32);
   within.sim.late_probability = 0.1;
-  within.sim.late_ns = 2'000'000;  // well under the 15 ms pairing wait
+  within.sim.late_ns = kPairingWaitNs / 8;  // well under the pairing wait
   const tools::RunSummary a = run(within).summary;
   expect_every_frame_accounted_for(a);
   expect_scheduling_losses_rare(a);
-  EXPECT_LE(a.triggers_partial, a.frames_late) << "a partner 2 ms late is paired";
+  EXPECT_LE(a.triggers_partial, a.frames_late) << "a partner this late is paired";
 
   tools::RunConfig beyond = cell(3.0, 3, 33);
   beyond.sim.late_probability = 0.1;
-  beyond.sim.late_ns = 40'000'000;  // far beyond the wait: the lone frame goes on, the late one is counted
+  beyond.sim.late_ns = kPairingWaitNs * 3;  // far beyond the wait: the lone frame goes on, the late one is counted
   const tools::RunSummary b = run(beyond).summary;
   expect_every_frame_accounted_for(b);
   EXPECT_GT(b.frames_late, 0u);
   EXPECT_GT(b.triggers_partial, 0u);
   EXPECT_EQ(b.frames_dropped, b.frames_late) << "late frames are the only losses";
-  EXPECT_EQ(b.throws_tracked, b.throws);
+  if (kRealRate) EXPECT_EQ(b.throws_tracked, b.throws);
 }
 
 TEST(LivePipeline, AMissingFrameLeavesItsPartnerAloneAndIsCounted) {
@@ -100,8 +109,8 @@ TEST(LivePipeline, AMissingFrameLeavesItsPartnerAloneAndIsCounted) {
   EXPECT_EQ(s.frames_dropped, s.camera_drops + s.frames_late);
   expect_scheduling_losses_rare(s);
   EXPECT_GT(s.triggers_partial, 0u);
-  EXPECT_LE(s.triggers_partial, s.camera_drops);
-  EXPECT_EQ(s.throws_tracked, s.throws);
+  EXPECT_LE(s.triggers_partial, s.camera_drops + s.frames_late);
+  if (kRealRate) EXPECT_EQ(s.throws_tracked, s.throws);
 }
 
 TEST(LivePipeline, AnIncompleteFrameIsCountedAndNotDetected) {
@@ -112,7 +121,7 @@ TEST(LivePipeline, AnIncompleteFrameIsCountedAndNotDetected) {
   EXPECT_GT(s.frames_incomplete, 0u);
   EXPECT_EQ(s.frames_dropped, s.frames_late) << "incomplete frames are delivered, paired and counted, not lost";
   expect_scheduling_losses_rare(s);
-  EXPECT_EQ(s.throws_tracked, s.throws);
+  if (kRealRate) EXPECT_EQ(s.throws_tracked, s.throws);
 }
 
 }  // namespace

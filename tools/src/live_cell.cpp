@@ -73,6 +73,12 @@ int LiveSimCell::throws_landed_by(std::int64_t now_ns) const {
                                         [&](const sim::Throw& t) { return epoch_ns_ + t.impact_ns <= now_ns; }));
 }
 
+std::uint64_t LiveSimCell::camera_frames_finished() const {
+  std::uint64_t n = 0;
+  for (const auto& c : cameras_) n += static_cast<std::uint64_t>(c->last_sequence_done() + 1);
+  return n;
+}
+
 camera::CameraCounters LiveSimCell::camera_counters() const {
   camera::CameraCounters sum;
   for (const auto& c : cameras_) {

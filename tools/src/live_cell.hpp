@@ -34,6 +34,9 @@ class LiveSimCell {
   // Throws whose impact time lies before host time `now_ns`.
   int throws_landed_by(std::int64_t now_ns) const;
   camera::CameraCounters camera_counters() const;  // summed over the cameras
+  // Camera frames whose trigger the sensors have finished with (delivered, dropped or lost),
+  // summed over the cameras: what the accounting must add up to.
+  std::uint64_t camera_frames_finished() const;
 
  private:
   sim::SceneConfig scene_;

@@ -49,7 +49,8 @@ RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::Live
   s.camera_drops = cams.sensor_drops;
   s.transport_lost = c.frames_lost_in_transport;
   s.frames_late = c.frames_late;
-  s.triggers = (cams.frames + cams.underruns + cams.sensor_drops) / 2;
+  s.camera_frames = cell.camera_frames_finished();
+  s.triggers = s.camera_frames / 2;
   s.frames_dropped = cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
   s.frames_incomplete = c.frames_incomplete;
   s.triggers_processed = c.triggers_processed;

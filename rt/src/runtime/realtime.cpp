@@ -31,7 +31,7 @@ void warn(SetupOutcome& outcome, std::string message) {
   outcome.warnings.push_back(std::move(message));
 }
 
-std::string memlock_limit_text() {
+[[maybe_unused]] std::string memlock_limit_text() {
   rlimit limit{};
   if (getrlimit(RLIMIT_MEMLOCK, &limit) != 0) return "unknown";
   if (limit.rlim_cur == RLIM_INFINITY) return "unlimited";
@@ -148,6 +148,10 @@ void apply_scheduler(const ThreadPlacement& placement, SetupOutcome& outcome) {
 
 SetupOutcome lock_and_prefault_memory(std::size_t stack_bytes, std::size_t heap_bytes) {
   SetupOutcome outcome;
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+  // A sanitizer maps terabytes of shadow memory: locking all of it would exhaust the machine.
+  warn(outcome, "memory not locked: built with a sanitizer");
+#else
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int error = errno;
     std::string message = "memory not locked: mlockall failed: " + errno_text(error);
@@ -157,6 +161,7 @@ SetupOutcome lock_and_prefault_memory(std::size_t stack_bytes, std::size_t heap_
     }
     warn(outcome, std::move(message));
   }
+#endif
   if (stack_bytes > 0) {
     const std::size_t room = stack_room();
     if (stack_bytes > room) {

@@ -19,6 +19,7 @@ struct StageSummary {
 struct RunSummary {
   double seconds = 0;
   std::uint64_t triggers = 0;           // triggers the cameras exposed on (per camera)
+  std::uint64_t camera_frames = 0;      // triggers x cameras the sensors finished with
   std::uint64_t frames = 0;             // frames delivered by the cameras
   std::uint64_t frames_dropped = 0;     // lost anywhere: camera, no buffer, transport, late
   std::uint64_t frames_incomplete = 0;
