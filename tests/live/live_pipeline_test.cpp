@@ -51,7 +51,7 @@ tools::LiveRunResult run(const tools::RunConfig& config) {
 // Every frame a camera was triggered for is accounted for: delivered and processed, or counted
 // where it was lost.
 void expect_every_frame_accounted_for(const tools::RunSummary& s) {
-  EXPECT_EQ(s.camera_frames, s.frames + s.camera_drops + s.camera_underruns);
+  EXPECT_EQ(s.camera_frames, s.frames + s.camera_drops + s.camera_underruns + s.discarded_at_stop);
   EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.transport_lost);
   EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.transport_lost);
 }
@@ -97,7 +97,9 @@ TEST(LivePipeline, ALatePartnerFrameIsWaitedForWithinTheBoundAndDroppedBeyondIt)
   EXPECT_GT(b.frames_late, 0u);
   EXPECT_GT(b.triggers_partial, 0u);
   EXPECT_EQ(b.frames_dropped, b.frames_late) << "late frames are the only losses";
-  if (kRealRate) EXPECT_EQ(b.throws_tracked, b.throws);
+  if (kRealRate) {
+    EXPECT_EQ(b.throws_tracked, b.throws);
+  }
 }
 
 TEST(LivePipeline, AMissingFrameLeavesItsPartnerAloneAndIsCounted) {
@@ -110,7 +112,9 @@ TEST(LivePipeline, AMissingFrameLeavesItsPartnerAloneAndIsCounted) {
   expect_scheduling_losses_rare(s);
   EXPECT_GT(s.triggers_partial, 0u);
   EXPECT_LE(s.triggers_partial, s.camera_drops + s.frames_late);
-  if (kRealRate) EXPECT_EQ(s.throws_tracked, s.throws);
+  if (kRealRate) {
+    EXPECT_EQ(s.throws_tracked, s.throws);
+  }
 }
 
 TEST(LivePipeline, AnIncompleteFrameIsCountedAndNotDetected) {
@@ -121,7 +125,9 @@ TEST(LivePipeline, AnIncompleteFrameIsCountedAndNotDetected) {
   EXPECT_GT(s.frames_incomplete, 0u);
   EXPECT_EQ(s.frames_dropped, s.frames_late) << "incomplete frames are delivered, paired and counted, not lost";
   expect_scheduling_losses_rare(s);
-  if (kRealRate) EXPECT_EQ(s.throws_tracked, s.throws);
+  if (kRealRate) {
+    EXPECT_EQ(s.throws_tracked, s.throws);
+  }
 }
 
 }  // namespace

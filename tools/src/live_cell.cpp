@@ -88,6 +88,7 @@ camera::CameraCounters LiveSimCell::camera_counters() const {
     sum.underruns += k.underruns;
     sum.sensor_drops += k.sensor_drops;
     sum.window_changes += k.window_changes;
+    sum.discarded_at_stop += k.discarded_at_stop;
   }
   return sum;
 }

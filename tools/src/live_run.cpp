@@ -47,6 +47,7 @@ RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::Live
   s.frames = cams.frames;
   s.camera_underruns = cams.underruns;
   s.camera_drops = cams.sensor_drops;
+  s.discarded_at_stop = cams.discarded_at_stop;
   s.transport_lost = c.frames_lost_in_transport;
   s.frames_late = c.frames_late;
   s.camera_frames = cell.camera_frames_finished();

@@ -90,6 +90,7 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
   std::fprintf(f, "  \"dropped\": {\"camera\": %llu, \"no_buffer\": %llu, \"transport\": %llu, \"late\": %llu},\n",
                static_cast<unsigned long long>(s.camera_drops), static_cast<unsigned long long>(s.camera_underruns),
                static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late));
+  std::fprintf(f, "  \"discarded_at_stop\": %llu,\n", static_cast<unsigned long long>(s.discarded_at_stop));
   std::fprintf(f, "  \"roi_engagements\": %llu,\n  \"roi_engage_frames_max\": %d,\n",
                static_cast<unsigned long long>(s.roi_engagements), s.roi_engage_frames_max);
   if (s.allocations_counted) {

@@ -141,7 +141,8 @@ struct SimulatedCamera::State {
   detail::SpscQueue<FrameBuffer> returned;      // sensor -> take_back_buffer: rejected / undelivered
 
   std::atomic<std::uint64_t> window_request{0};
-  std::atomic<std::uint64_t> frames{0}, incomplete{0}, underruns{0}, sensor_drops{0}, window_changes{0};
+  std::atomic<std::uint64_t> frames{0}, incomplete{0}, underruns{0}, sensor_drops{0}, window_changes{0},
+      discarded_at_stop{0};
   std::atomic<std::int64_t> last_done{-1};
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> running{false};
@@ -294,6 +295,7 @@ void SimulatedCamera::State::run() {
 void SimulatedCamera::State::finish() {
   // Frames still in flight at stop() are never delivered: their buffers go back to the owner.
   for (const Pending& p : pending) returned.push(p.buffer);
+  discarded_at_stop.fetch_add(pending.size(), std::memory_order_relaxed);
   pending.clear();
   publish_done();
   running.store(false, std::memory_order_release);
@@ -390,6 +392,7 @@ camera::CameraCounters SimulatedCamera::counters() const {
   c.incomplete = s.incomplete.load(std::memory_order_relaxed);
   c.underruns = s.underruns.load(std::memory_order_relaxed);
   c.sensor_drops = s.sensor_drops.load(std::memory_order_relaxed);
+  c.discarded_at_stop = s.discarded_at_stop.load(std::memory_order_relaxed);
   c.window_changes = s.window_changes.load(std::memory_order_relaxed);
   return c;
 }

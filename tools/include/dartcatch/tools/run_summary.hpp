@@ -41,6 +41,7 @@ struct RunSummary {
   std::uint64_t frames_late = 0;         // arrived after their trigger was processed
   std::uint64_t camera_underruns = 0;    // a trigger found no free buffer
   std::uint64_t camera_drops = 0;        // lost by the camera itself
+  std::uint64_t discarded_at_stop = 0;   // still in transfer when the run stopped
   std::uint64_t transport_lost = 0;      // shm ring or worker queue full
   StageSummary complete_to_worker, complete_to_detection, detection_to_track, track_to_setpoint, complete_to_setpoint,
       complete_to_setpoint_roi, trigger_to_setpoint;

@@ -47,6 +47,7 @@ struct CameraCounters {
   std::uint64_t underruns = 0;       // a trigger found no queued buffer: that frame is lost
   std::uint64_t sensor_drops = 0;    // the camera lost the frame itself (never delivered)
   std::uint64_t window_changes = 0;  // readout windows applied
+  std::uint64_t discarded_at_stop = 0;  // exposed but still in transfer when stop() came
 };
 
 struct CameraInfo {
