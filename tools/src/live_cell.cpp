@@ -2,19 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 
+#include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
 
 namespace dartcatch::tools {
 
 namespace {
-
-std::int64_t monotonic_now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 // Enough throws for the run: a throw takes its flight plus the gap, well over 0.4 s; an open
 // run gets an hour's worth.
@@ -37,7 +31,7 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
     std::erase_if(throws_, [end](const sim::Throw& t) { return t.impact_ns > end; });
   }
   renderer_ = std::make_unique<sim::Renderer>(scene_, geometry_, rig_, throws_);
-  epoch_ns_ = monotonic_now_ns() + start_margin_ns;
+  epoch_ns_ = rt::monotonic_ns() + start_margin_ns;
   clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);
   for (int c = 0; c < static_cast<int>(rig_.size()); ++c) {
     sim::SimCameraConfig cam;

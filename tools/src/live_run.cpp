@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdint>
 #include <thread>
 
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
+#include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/hot_path.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
 #include "live_cell.hpp"
@@ -17,13 +17,7 @@ namespace dartcatch::tools {
 
 namespace {
 
-// CLOCK_MONOTONIC, the cameras' and the pipeline's time base (steady_clock is the same clock on
-// Linux, but say it).
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t now_ns() { return rt::monotonic_ns(); }
 
 // Allocations before this much run time are start-up (first frames, first track).
 constexpr std::int64_t kWarmupNs = 1'000'000'000;

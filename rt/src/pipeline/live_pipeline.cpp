@@ -12,12 +12,6 @@
 
 namespace dartcatch::rt {
 
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 MessageQueue::MessageQueue(std::uint32_t capacity)
     : storage_(new std::byte[Ring::bytes_for(capacity) + 64]), ring_(nullptr) {
   // The ring's indices sit on their own cache lines: start it on a line boundary.

@@ -14,6 +14,7 @@
 #include "dartcatch/rt/pipeline/doorbell.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/rt/pipeline/roi_predictor.hpp"
+#include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/hot_path.hpp"
 #include "dartcatch/rt/stereo_tracker.hpp"
 #include "dartcatch/shm/publisher.hpp"
@@ -78,7 +79,5 @@ struct LivePipeline::State {
   void note_warnings(const SetupOutcome& outcome);
 };
 
-// CLOCK_MONOTONIC now, ns (the cameras' time base).
-std::int64_t monotonic_ns() noexcept;
 
 }  // namespace dartcatch::rt

@@ -1,0 +1,13 @@
+#include "dartcatch/rt/runtime/clock.hpp"
+
+#include <time.h>
+
+namespace dartcatch::rt {
+
+std::int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+}  // namespace dartcatch::rt
