@@ -4,6 +4,7 @@
 #include "dartcatch/rt/detector/fast_detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstring>
 
@@ -20,6 +21,20 @@ constexpr std::size_t kMaskPad = 64;
 constexpr int kMaskSlots = 4;  // three rolling rows and one row of zeros
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
+
+// kRunningCounts[b][k]: set bits of byte b among bits 0..k.
+constexpr std::array<std::array<std::uint8_t, 8>, 256> make_running_counts() {
+  std::array<std::array<std::uint8_t, 8>, 256> t{};
+  for (int b = 0; b < 256; ++b) {
+    int run = 0;
+    for (int k = 0; k < 8; ++k) {
+      run += (b >> k) & 1;
+      t[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(run);
+    }
+  }
+  return t;
+}
+constexpr auto kRunningCounts = make_running_counts();
 // A window this small is read once, line by line, before it is processed. Its rows are a
 // sensor width apart, which the hardware prefetchers follow poorly; loading every line up
 // front lets the loads overlap (measured on a 128x128 window of a cold full frame: 12.0 us
@@ -181,9 +196,15 @@ void FastDetector::append_integral_row(int j) {
       for (int x = base; x < end; ++x) here[x + 1] = above[x + 1] + run;
       continue;
     }
-    for (int x = base; x < end; ++x, word >>= 1) {
-      run += static_cast<std::int32_t>(word & 1u);
-      here[x + 1] = above[x + 1] + run;
+    // A byte at a time: the table gives the 8 running counts inside the byte, so the inner
+    // loop is eight independent adds (a dart's rows made a bit-by-bit loop a third of a
+    // 128x128 window's time).
+    for (int x = base; x < end; x += 8, word >>= 8) {
+      const auto byte = static_cast<std::uint8_t>(word & 0xFFu);
+      const std::array<std::uint8_t, 8>& counts = kRunningCounts[byte];
+      const int n = std::min(8, end - x);
+      for (int k = 0; k < n; ++k) here[x + 1 + k] = above[x + 1 + k] + run + counts[static_cast<std::size_t>(k)];
+      run += counts[7];
     }
   }
 }
