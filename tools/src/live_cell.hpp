@@ -26,6 +26,7 @@ class LiveSimCell {
   LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns);
 
   std::vector<camera::Camera*> cameras();
+  std::size_t camera_count() const { return cameras_.size(); }
   std::vector<CameraModel> camera_models() const;
   setpoint::InProcessSink& sink() { return sink_; }
   sim::SimRobotThread& robot() { return *robot_; }

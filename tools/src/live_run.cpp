@@ -26,6 +26,11 @@ constexpr std::int64_t kWarmupNs = 1'000'000'000;
 // frames were rendered late, back to back, and ran out of buffers.
 constexpr std::int64_t kStartMarginNs = 1'500'000'000;
 
+// Frames lost anywhere: by the camera, for want of a free buffer, in transport, or late.
+std::uint64_t frames_dropped(const camera::CameraCounters& cams, const rt::PipelineCounters& c) {
+  return cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
+}
+
 void say(const std::function<void(const std::string&)>& to, const std::string& what) {
   if (to) to(what);
 }
@@ -45,8 +50,8 @@ RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::Live
   s.transport_lost = c.frames_lost_in_transport;
   s.frames_late = c.frames_late;
   s.camera_frames = cell.camera_frames_finished();
-  s.triggers = s.camera_frames / 2;
-  s.frames_dropped = cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
+  s.triggers = s.camera_frames / std::max<std::size_t>(cell.camera_count(), 1);
+  s.frames_dropped = frames_dropped(cams, c);
   s.frames_incomplete = c.frames_incomplete;
   s.triggers_processed = c.triggers_processed;
   s.triggers_partial = c.triggers_partial;
@@ -96,7 +101,7 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
     live.stop();
     return fail("simulated robot: " + robot.error().message);
   }
-  say(hooks.started, "simulated stereo cell: " + std::to_string(cell.cameras().size()) + " cameras at " +
+  say(hooks.started, "simulated stereo cell: " + std::to_string(cell.camera_count()) + " cameras at " +
                          std::to_string(static_cast<int>(config.sim.scene.fps)) + " fps, " +
                          std::to_string(cell.throws().size()) + " throws scheduled, " +
                          (config.duration_s > 0 ? "for " + std::to_string(config.duration_s) + " s"
@@ -120,9 +125,8 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
       next_status += status_step;
       const camera::CameraCounters cams = cell.camera_counters();
       const rt::PipelineCounters c = live.counters();
-      const std::uint64_t dropped = cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
       hooks.status(format_status_line(1e-9 * static_cast<double>(now - epoch), cell.throws_landed_by(now),
-                                      cell.robot().catches(), c, dropped, live.live_complete_to_setpoint_p50_us(),
+                                      cell.robot().catches(), c, frames_dropped(cams, c), live.live_complete_to_setpoint_p50_us(),
                                       live.live_complete_to_setpoint_p99_us()));
     }
   }

@@ -14,11 +14,29 @@
 #include <span>
 #include <vector>
 
+#include "dartcatch/drivers/bayer_image.hpp"
 #include "dartcatch/rt/detector/candidate.hpp"
 #include "dartcatch/rt/detector/detector_config.hpp"
 #include "dartcatch/rt/detector/detector_stats.hpp"
 
 namespace dartcatch::rt::detail {
+
+// Step 1 of docs/detector.md, the same for every detector: the colour plane of a window is
+// (width - 1) x (height - 1); none for a window larger than the construction size (which sets
+// stats.truncated) or one too small or without data.
+struct PlaneSize {
+  int width = 0, height = 0;
+  bool empty() const { return width == 0; }
+};
+
+inline PlaneSize plane_of(const BayerView& image, int max_width, int max_height, DetectorStats& stats) {
+  if (image.width > max_width || image.height > max_height) {
+    stats.truncated = true;
+    return {};
+  }
+  if (image.width < 2 || image.height < 2 || image.data == nullptr) return {};
+  return {image.width - 1, image.height - 1};
+}
 
 // Half-open plane rectangle [x0,x1) x [y0,y1).
 struct PlaneRect {

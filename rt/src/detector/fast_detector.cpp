@@ -119,16 +119,11 @@ FastDetector& FastDetector::operator=(FastDetector&&) noexcept = default;
 std::span<const Candidate> FastDetector::detect(const BayerView& image) {
   stats_ = DetectorStats{};
   search_->clear();
-  plane_w_ = 0;
-  plane_h_ = 0;
+  const detail::PlaneSize plane_size = detail::plane_of(image, max_width_, max_height_, stats_);
+  plane_w_ = plane_size.width;
+  plane_h_ = plane_size.height;
   words_per_row_ = 0;
-  if (image.width > max_width_ || image.height > max_height_) {
-    stats_.truncated = true;
-    return {};
-  }
-  if (image.width < 2 || image.height < 2 || image.data == nullptr) return {};
-  plane_w_ = image.width - 1;
-  plane_h_ = image.height - 1;
+  if (plane_size.empty()) return {};
   words_per_row_ = (static_cast<std::size_t>(plane_w_) + 63) / 64;
 
   run_pixel_stages(image);

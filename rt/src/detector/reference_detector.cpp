@@ -63,15 +63,10 @@ ReferenceDetector& ReferenceDetector::operator=(ReferenceDetector&&) noexcept = 
 std::span<const Candidate> ReferenceDetector::detect(const BayerView& image) {
   stats_ = DetectorStats{};
   search_->clear();
-  plane_w_ = 0;
-  plane_h_ = 0;
-  if (image.width > max_width_ || image.height > max_height_) {
-    stats_.truncated = true;
-    return {};
-  }
-  if (image.width < 2 || image.height < 2 || image.data == nullptr) return {};
-  plane_w_ = image.width - 1;
-  plane_h_ = image.height - 1;
+  const detail::PlaneSize plane_size = detail::plane_of(image, max_width_, max_height_, stats_);
+  plane_w_ = plane_size.width;
+  plane_h_ = plane_size.height;
+  if (plane_size.empty()) return {};
 
   classify(image);
   filter_3x3();

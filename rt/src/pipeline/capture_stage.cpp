@@ -7,13 +7,6 @@
 
 namespace dartcatch::rt {
 
-namespace {
-
-// How long the capture thread sleeps in wait_frame before it re-checks for shutdown.
-constexpr std::int64_t kWaitSliceNs = 5'000'000;
-
-}  // namespace
-
 void LivePipeline::State::capture_loop(int camera_index) {
   ThreadPlacement placement = config.capture;
   placement.name += std::to_string(camera_index);

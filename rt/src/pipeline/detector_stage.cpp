@@ -9,12 +9,6 @@
 
 namespace dartcatch::rt {
 
-namespace {
-
-constexpr std::int64_t kWaitSliceNs = 5'000'000;
-
-}  // namespace
-
 void LivePipeline::State::detector_loop(int worker) {
   ThreadPlacement placement = config.detector_thread;
   placement.name += std::to_string(worker);

@@ -2,8 +2,6 @@
 // detector_stage.cpp and tracker_stage.cpp.
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <string>

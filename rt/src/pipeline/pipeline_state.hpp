@@ -23,6 +23,9 @@
 
 namespace dartcatch::rt {
 
+// How long a stage thread sleeps in its wait for work before it re-checks for shutdown.
+inline constexpr std::int64_t kWaitSliceNs = 5'000'000;
+
 // An in-process single-producer single-consumer queue of detection messages (worker -> tracker).
 class MessageQueue {
  public:

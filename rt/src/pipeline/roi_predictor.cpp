@@ -91,8 +91,9 @@ std::span<const SensorWindow> RoiPredictor::update(const TrajectoryManager& traj
   const bool predicted = config_.enabled && best >= 0;
   if (predicted) {
     const double h = 1e-9 * static_cast<double>(next_trigger_ns - chosen.last_update_ns);
-    const State6 x = transition_matrix(h) * chosen.state + gravity_input(h);
-    const Cov6 p = transition_matrix(h) * chosen.covariance * transition_matrix(h).transpose();
+    const Eigen::Matrix<double, 6, 6> f = transition_matrix(h);
+    const State6 x = f * chosen.state + gravity_input(h);
+    const Cov6 p = f * chosen.covariance * f.transpose();
     position = x.head<3>();
     covariance = p.topLeftCorner<3, 3>();
   }

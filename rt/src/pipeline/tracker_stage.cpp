@@ -9,7 +9,6 @@ namespace dartcatch::rt {
 
 namespace {
 
-constexpr std::int64_t kWaitSliceNs = 5'000'000;
 
 // Tells the core this is a spin-wait (frees the sibling hyper-thread, saves power).
 inline void cpu_relax() {
