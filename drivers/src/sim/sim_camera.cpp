@@ -147,6 +147,7 @@ struct SimulatedCamera::State {
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> running{false};
   std::atomic<std::uint32_t> delivery_word{0};  // bumped on every delivery and at the end
+  camera::FrameHandler* handler = nullptr;       // set before start(); then read by the sensor only
   std::thread sensor;
   bool started = false;
 
@@ -188,7 +189,11 @@ void SimulatedCamera::State::deliver_due(std::int64_t now) {
     f.complete_ns = std::max(f.complete_ns, now);
     frames.fetch_add(1, std::memory_order_relaxed);
     if (f.status == FrameStatus::incomplete) incomplete.fetch_add(1, std::memory_order_relaxed);
-    delivered.push(f);  // room was reserved when the buffer was taken
+    if (handler != nullptr) {
+      handler->on_frame(f);
+    } else {
+      delivered.push(f);  // room was reserved when the buffer was taken
+    }
     pending[i] = pending.back();
     pending.pop_back();
     any = true;
@@ -348,6 +353,10 @@ void SimulatedCamera::stop() {
   State& s = *state_;
   s.stop_requested.store(true, std::memory_order_release);
   if (s.sensor.joinable()) s.sensor.join();
+}
+
+void SimulatedCamera::set_frame_handler(camera::FrameHandler* handler) {
+  if (!state_->started) state_->handler = handler;  // the sensor thread reads it unguarded
 }
 
 bool SimulatedCamera::queue_buffer(const FrameBuffer& buffer) { return state_->buffers.push(buffer); }

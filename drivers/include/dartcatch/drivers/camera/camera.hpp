@@ -56,6 +56,18 @@ struct CameraInfo {
   int sensor_height = 0;
 };
 
+// Receives each filled buffer on the camera's own delivery thread (the simulated camera's sensor
+// thread, Aravis's stream thread) the moment it is complete, so the frame is published from
+// there without waking another thread first. Hot path: no allocation, no lock, no exception,
+// no sleep; it runs inside the camera's timing.
+class FrameHandler {
+ public:
+  virtual void on_frame(const CapturedFrame& frame) noexcept = 0;
+
+ protected:
+  ~FrameHandler() = default;
+};
+
 class Camera {
  public:
   virtual ~Camera() = default;
@@ -66,11 +78,16 @@ class Camera {
   // the camera's own threads; buffers still queued are returned by take_back_buffer().
   virtual Result<void> start() = 0;
   virtual void stop() = 0;
+  // Set-up, before start(): hand every frame to `handler` on the camera's thread instead of
+  // queueing it for wait_frame (nullptr, the default: wait_frame). The handler must outlive
+  // stop().
+  virtual void set_frame_handler(FrameHandler* handler) = 0;
 
   // Hot path, capture thread. Gives the camera an empty buffer; false when its queue is full
   // (the buffer stays the caller's).
   virtual bool queue_buffer(const FrameBuffer& buffer) = 0;
-  // Waits up to timeout_ns for the next filled buffer (the capture thread's wait for work).
+  // Waits up to timeout_ns for the next filled buffer (the capture thread's wait for work);
+  // never returns a frame when a frame handler is set.
   virtual std::optional<CapturedFrame> wait_frame(std::int64_t timeout_ns) = 0;
   // After stop(): one buffer queued but never filled, until none is left.
   virtual std::optional<FrameBuffer> take_back_buffer() = 0;

@@ -40,6 +40,7 @@ class SimulatedCamera final : public camera::Camera {
   const camera::CameraInfo& info() const override;
   Result<void> start() override;
   void stop() override;
+  void set_frame_handler(camera::FrameHandler* handler) override;
   bool queue_buffer(const camera::FrameBuffer& buffer) override;
   std::optional<camera::CapturedFrame> wait_frame(std::int64_t timeout_ns) override;
   std::optional<camera::FrameBuffer> take_back_buffer() override;
