@@ -29,6 +29,9 @@ sim:
   trigger_jitter_ns: 20000        # sigma of the trigger time jitter
   exposure_ns: 1000000
   link_bits_per_s: 1e9            # camera link bandwidth: sets when a frame is complete
+  sensor_thread:                  # each simulated camera's "hardware": it also publishes frames
+    priority: 85                  # above capture (80): nothing on the host delays a frame
+    cpus: []
 
 # The simulated robot that moves the board toward the setpoints.
 robot:
@@ -46,6 +49,7 @@ detector:
   implementation: best            # best|reference|scalar|avx2|avx512 (all find the same candidates)
   workers: 2                      # 1..16
   priority: 75
+  wake_ahead_ms: 0.15             # poll from this long before the next frame is due; 0 = sleep
   cpus: []                        # for every worker without a list of its own
   # worker0_cpus: [2]             # per worker (worker0_cpus .. worker15_cpus); [] = use cpus
   # worker1_cpus: [3]

@@ -177,6 +177,57 @@ TEST(SimCamera, DeliversEveryTriggerWithItsTimestampsAndTheRenderersPixels) {
   EXPECT_EQ(c.window_changes, 0u);
 }
 
+// With a frame handler the camera hands each frame over on its own (sensor) thread, at once,
+// and wait_frame has nothing: the pipeline publishes from there without a thread hand-off.
+TEST(SimCamera, AFrameHandlerGetsEveryFrameOnTheSensorThreadInsteadOfWaitFrame) {
+  struct Recorder final : camera::FrameHandler {
+    std::vector<CapturedFrame> frames;  // capacity reserved: no allocation on the sensor thread
+    std::vector<std::vector<std::uint8_t>> pixels;
+    std::vector<std::thread::id> threads;
+    std::vector<std::int64_t> handed_ns;
+    Pool* pool = nullptr;
+    void on_frame(const CapturedFrame& f) noexcept override {
+      frames.push_back(f);
+      handed_ns.push_back(now_ns());
+      threads.push_back(std::this_thread::get_id());
+      pixels.push_back(pool->memory[f.buffer_id]);
+    }
+  };
+  const Rig& r = rig();
+  const TriggerClock clock = r.clock();
+  SimCameraConfig cfg = finite_run(29);
+  std::thread::id started_on;
+  cfg.on_sensor_thread_start = [&started_on] { started_on = std::this_thread::get_id(); };
+  SimulatedCamera cam(r.renderer, r.throws, clock, r.scene, cfg);
+  Pool pool(frames_in(cfg), kFullBytes);
+  Recorder recorder;
+  recorder.pool = &pool;
+  recorder.frames.reserve(64);
+  recorder.pixels.reserve(64);
+  recorder.threads.reserve(64);
+  recorder.handed_ns.reserve(64);
+  cam.set_frame_handler(&recorder);
+  for (std::uint32_t i = 0; i < pool.memory.size(); ++i) ASSERT_TRUE(cam.queue_buffer(pool.buffer(i)));
+  ASSERT_TRUE(cam.start().has_value());
+  const std::int64_t give_up = now_ns() + 20'000'000'000;
+  while (cam.last_sequence_done() < cfg.last_sequence && now_ns() < give_up) {
+    EXPECT_FALSE(cam.wait_frame(20'000'000).has_value()) << "frames go to the handler only";
+  }
+  cam.stop();
+  ASSERT_EQ(recorder.frames.size(), 30u);
+  EXPECT_EQ(cam.counters().frames, 30u);
+  for (std::size_t i = 0; i < recorder.frames.size(); ++i) {
+    SCOPED_TRACE(i);
+    const CapturedFrame& f = recorder.frames[i];
+    EXPECT_EQ(f.trigger_sequence, static_cast<std::int64_t>(i));
+    EXPECT_EQ(recorder.threads[i], started_on) << "handed over on the sensor thread";
+    EXPECT_NE(recorder.threads[i], std::this_thread::get_id());
+    EXPECT_GE(recorder.handed_ns[i], f.complete_ns) << "never before it is complete";
+    const BayerImage want = expected_pixels(r, clock, 0, f);
+    EXPECT_TRUE(std::equal(want.pixels.begin(), want.pixels.end(), recorder.pixels[i].begin()));
+  }
+}
+
 TEST(SimCamera, PartialReadoutRendersOnlyTheRequestedWindowAndRequestsApplyLater) {
   const Rig& r = rig();
   const TriggerClock clock = r.clock();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
@@ -41,13 +42,26 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
     cam.incomplete_probability = scene_.incomplete_probability;
     cam.late_probability = config.sim.late_probability;
     cam.late_ns = config.sim.late_ns;
+    rt::ThreadPlacement sensor = config.sim.sensor_thread;
+    sensor.name += std::to_string(c);
+    cam.on_sensor_thread_start = [this, sensor] { note_warnings(rt::place_this_thread(sensor)); };
     if (config.duration_s > 0.0) cam.last_sequence = static_cast<std::int64_t>(config.duration_s * scene_.fps) - 1;
     cameras_.push_back(std::make_unique<sim::SimulatedCamera>(*renderer_, throws_, *clock_, scene_, cam));
   }
   sim::SimRobotThreadConfig robot_thread;
   const rt::ThreadPlacement placement = config.robot_thread;
-  robot_thread.on_thread_start = [placement] { (void)rt::place_this_thread(placement); };
+  robot_thread.on_thread_start = [this, placement] { note_warnings(rt::place_this_thread(placement)); };
   robot_ = std::make_unique<sim::SimRobotThread>(config.robot, throws_, epoch_ns_, sink_, robot_thread);
+}
+
+void LiveSimCell::note_warnings(const rt::SetupOutcome& outcome) {
+  const std::lock_guard lock(warnings_mutex_);
+  warnings_.insert(warnings_.end(), outcome.warnings.begin(), outcome.warnings.end());
+}
+
+std::vector<std::string> LiveSimCell::take_warnings() {
+  const std::lock_guard lock(warnings_mutex_);
+  return std::exchange(warnings_, {});
 }
 
 std::vector<camera::Camera*> LiveSimCell::cameras() {

@@ -4,6 +4,8 @@
 // simulated robot's thread. Owns them all; the pipeline borrows the cameras and the sink.
 #include <cstdint>
 #include <memory>
+#include <mutex>
+#include <string>
 #include <vector>
 
 #include "dartcatch/drivers/camera_model.hpp"
@@ -13,6 +15,7 @@
 #include "dartcatch/drivers/sim/sim_camera.hpp"
 #include "dartcatch/drivers/sim/sim_robot_thread.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
+#include "dartcatch/rt/runtime/realtime.hpp"
 #include "dartcatch/tools/run_config.hpp"
 
 namespace dartcatch::tools {
@@ -38,6 +41,9 @@ class LiveSimCell {
   // Camera frames whose trigger the sensors have finished with (delivered, dropped or lost),
   // summed over the cameras: what the accounting must add up to.
   std::uint64_t camera_frames_finished() const;
+  // What the cell's own threads (sensors, robot) could not set up as configured (real-time
+  // priority, CPUs), since the last call. They report when they start, so ask again later.
+  std::vector<std::string> take_warnings();
 
  private:
   sim::SceneConfig scene_;
@@ -50,6 +56,10 @@ class LiveSimCell {
   std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;
   setpoint::InProcessSink sink_;
   std::unique_ptr<sim::SimRobotThread> robot_;
+  std::mutex warnings_mutex_;  // the threads' start-up only
+  std::vector<std::string> warnings_;
+
+  void note_warnings(const rt::SetupOutcome& outcome);
 };
 
 }  // namespace dartcatch::tools

@@ -116,6 +116,7 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   bool warmed_up = false;
   while (!(hooks.stop != nullptr && hooks.stop->load()) && now_ns() < end_ns) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    for (const std::string& w : cell.take_warnings()) say(hooks.warning, w);
     const std::int64_t now = now_ns();
     if (!warmed_up && now >= epoch + kWarmupNs) {
       allocations_at_warmup = rt::hot_path::allocations();

@@ -415,6 +415,7 @@ void build_specs() {
   real("sim.trigger_jitter_ns", FIELD(sim.scene.trigger_jitter_ns), closed(0.0, 1e6));
   integer("sim.exposure_ns", FIELD(sim.scene.exposure_ns), 1, 100'000'000);
   real("sim.link_bits_per_s", FIELD(sim.link_bits_per_s), positive(1e12));
+  thread("sim.sensor_thread", FIELD(sim.sensor_thread));
 
   real("robot.max_accel_g", FIELD(robot.max_accel_mps2), positive(100.0), sim::kGravity);
   real("robot.max_speed_mps", FIELD(robot.max_speed_mps), positive(50.0));
@@ -426,6 +427,7 @@ void build_specs() {
   detector_implementation();
   integer("detector.workers", FIELD(pipeline.detector_workers), 1, kMaxWorkers);
   thread("detector", FIELD(pipeline.detector_thread));
+  milliseconds("detector.wake_ahead_ms", FIELD(pipeline.wake_ahead_ns), closed(0.0, 10.0));
   for (int worker = 0; worker < kMaxWorkers; ++worker) worker_cpus(worker);
   integer("detector.hue_min_deg", FIELD(pipeline.detector.hue_min_deg), 0, 360);
   integer("detector.hue_max_deg", FIELD(pipeline.detector.hue_max_deg), 0, 360);

@@ -340,6 +340,7 @@ Result<void> SimulatedCamera::start() {
       pthread_setname_np(pthread_self(), ("sensor-" + s.info.name).substr(0, 15).c_str());
       // Wake at the frame times, not up to the default 50 us slack after them.
       prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+      if (s.config.on_sensor_thread_start) s.config.on_sensor_thread_start();
       s.run();
     });
   } catch (const std::system_error& e) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <string>
 
+#include "dartcatch/rt/pipeline/own_frame_clock.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -23,11 +24,16 @@ void LivePipeline::State::detector_loop(int worker) {
   const auto cameras_n = static_cast<std::uint64_t>(camera_count);
   const auto workers_n = static_cast<std::uint64_t>(worker_count);
   DetectionMessage message;
+  OwnFrameClock due(worker, camera_count, worker_count);
   threads_ready.fetch_add(1);
   hot_path::mark_this_thread_hot();
 
   while (running.load(std::memory_order_relaxed)) {
-    bell.wait(kWaitSliceNs);
+    if (config.wake_ahead_ns > 0 && due.known()) {
+      bell.wait_expecting(due.next_ns(), config.wake_ahead_ns, kWaitSliceNs);
+    } else {
+      bell.wait(kWaitSliceNs);
+    }
     bool any = true;
     while (any) {
       any = false;
@@ -49,6 +55,8 @@ void LivePipeline::State::detector_loop(int worker) {
         message.times.exposure_start_ns = static_cast<std::int64_t>(h.stage_ns[static_cast<int>(shm::Stage::exposure)]);
         message.times.frame_complete_ns = static_cast<std::int64_t>(h.stage_ns[static_cast<int>(shm::Stage::frame_complete)]);
         message.times.captured_ns = monotonic_ns();
+        due.saw(static_cast<std::int64_t>(h.trigger_sequence), static_cast<std::int64_t>(h.trigger_ns),
+                message.times.captured_ns);
         message.candidate_count = 0;
         message.pixels = 0;
         message.usable = false;

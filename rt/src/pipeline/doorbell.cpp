@@ -1,9 +1,13 @@
 #include "dartcatch/rt/pipeline/doorbell.hpp"
 
+#include <algorithm>
+#include <immintrin.h>
 #include <linux/futex.h>
 #include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "dartcatch/rt/runtime/clock.hpp"
 
 namespace dartcatch::rt {
 
@@ -37,6 +41,26 @@ bool Doorbell::wait(std::int64_t timeout_ns) noexcept {
   const bool rung = now != seen_;
   seen_ = now;
   return rung;
+}
+
+bool Doorbell::wait_expecting(std::int64_t expected_ns, std::int64_t lead_ns, std::int64_t timeout_ns) noexcept {
+  const std::int64_t start = monotonic_ns();
+  const std::int64_t deadline = start + timeout_ns;
+  const std::int64_t poll_from = expected_ns - lead_ns;
+  if (start < poll_from) {
+    if (wait(std::min(poll_from, deadline) - start)) return true;
+  }
+  const std::int64_t poll_until = std::min(expected_ns + lead_ns, deadline);
+  for (std::int64_t now = monotonic_ns(); now < poll_until; now = monotonic_ns()) {
+    const std::uint32_t rung = rung_.load(std::memory_order_acquire);
+    if (rung != seen_) {
+      seen_ = rung;
+      return true;
+    }
+    _mm_pause();
+  }
+  const std::int64_t left = deadline - monotonic_ns();
+  return left > 0 ? wait(left) : wait(0);
 }
 
 }  // namespace dartcatch::rt

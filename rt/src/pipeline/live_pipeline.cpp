@@ -74,6 +74,8 @@ Result<std::unique_ptr<LivePipeline>> LivePipeline::create(const LivePipelineCon
     if (!publisher) return fail("live pipeline: camera " + std::to_string(c) + ": " + publisher.error().message);
     s.publishers.push_back(std::move(*publisher));
     s.loans.emplace_back(segment.slot_count);
+    s.capture_handlers.push_back(std::make_unique<CaptureHandler>(s, c));
+    s.cameras[static_cast<std::size_t>(c)]->set_frame_handler(s.capture_handlers.back().get());
   }
   s.subscribers.resize(static_cast<std::size_t>(s.worker_count));
   for (int w = 0; w < s.worker_count; ++w) {

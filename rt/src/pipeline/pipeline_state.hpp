@@ -25,6 +25,9 @@ namespace dartcatch::rt {
 
 // How long a stage thread sleeps in its wait for work before it re-checks for shutdown.
 inline constexpr std::int64_t kWaitSliceNs = 5'000'000;
+// How often a capture thread tops up its camera's buffers. Not on any frame's path: a camera
+// holds up to the pool's slots, many frame periods' worth.
+inline constexpr std::int64_t kRefillPeriodNs = 1'000'000;
 
 // An in-process single-producer single-consumer queue of detection messages (worker -> tracker).
 class MessageQueue {
@@ -46,6 +49,18 @@ struct AtomicCounters {
       roi_engagements{0}, roi_engage_frames_max{0}, frames_paired{0};
 };
 
+
+// Publishes a camera's filled slots from the camera's own delivery thread (capture_stage.cpp).
+class CaptureHandler final : public camera::FrameHandler {
+ public:
+  CaptureHandler(LivePipeline::State& state, int camera) : state_(state), camera_(camera) {}
+  void on_frame(const camera::CapturedFrame& frame) noexcept override;
+
+ private:
+  LivePipeline::State& state_;
+  int camera_;
+};
+
 struct LivePipeline::State {
   LivePipelineConfig config;
   std::vector<camera::Camera*> cameras;
@@ -54,8 +69,15 @@ struct LivePipeline::State {
   int camera_count = 0;
   int worker_count = 0;
 
-  std::vector<shm::Publisher> publishers;                 // per camera; its capture thread
-  std::vector<std::vector<std::optional<shm::Loan>>> loans;  // per camera, by slot; its capture thread
+  // Per camera. The capture thread loans slots and hands them to the camera; the camera's
+  // delivery thread (CaptureHandler) publishes them. Loaning (the pool's free list) and
+  // publishing (the readers' rings) touch different parts of the channel, so one thread each
+  // is safe. loans[c][slot] is filled by the capture thread before the camera gets the slot and
+  // emptied by the handler before it publishes: one owner at a time, handed over through the
+  // camera's buffer queue and, back, through the pool.
+  std::vector<shm::Publisher> publishers;
+  std::vector<std::vector<std::optional<shm::Loan>>> loans;
+  std::vector<std::unique_ptr<CaptureHandler>> capture_handlers;
   std::vector<std::vector<shm::Subscriber>> subscribers;  // [worker][camera]; that worker
   std::vector<Detector> detectors;                        // per worker; that worker
   std::vector<std::unique_ptr<Doorbell>> worker_bells;    // rung by capture, waited by the worker
@@ -77,6 +99,7 @@ struct LivePipeline::State {
   std::atomic<int> threads_ready{0};
 
   void capture_loop(int camera);
+  void publish_frame(int camera, const camera::CapturedFrame& frame) noexcept;
   void detector_loop(int worker);
   void tracker_loop();
   void note_warnings(const SetupOutcome& outcome);

@@ -12,6 +12,8 @@ constinit thread_local bool t_hot = false;
 }  // namespace
 
 void mark_this_thread_hot() noexcept { t_hot = true; }
+HotScope::HotScope() noexcept : was_hot_(t_hot) { t_hot = true; }
+HotScope::~HotScope() { t_hot = was_hot_; }
 std::uint64_t allocations() noexcept { return g_allocations.load(std::memory_order_relaxed); }
 void note_allocation() noexcept {
   if (t_hot) g_allocations.fetch_add(1, std::memory_order_relaxed);

@@ -19,6 +19,9 @@ struct SimCellConfig {
   double late_probability = 0.0;  // per frame: delivered late (tests the pairing wait)
   std::int64_t late_ns = 20'000'000;
   double link_bits_per_s = 1e9;
+  // The simulated cameras' sensor threads stand in for camera hardware, and the frame handler
+  // publishes from them: above the capture threads, so no pipeline thread delays a frame.
+  rt::ThreadPlacement sensor_thread{"dc-sensor", 85, {}};
 
   static sim::SceneConfig default_live_scene() {
     sim::SceneConfig s;

@@ -6,6 +6,7 @@
 // simulated link would have finished. Fault injection: dropped, incomplete and late frames.
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct SimCameraConfig {
   double incomplete_probability = 0.0;  // delivered with FrameStatus::incomplete
   double late_probability = 0.0;        // delivered late_ns after it would have been
   std::int64_t late_ns = 20'000'000;
+  // Runs first on the sensor thread (e.g. to give it a real-time priority: it stands in for
+  // the camera's hardware, which nothing on the host can delay).
+  std::function<void()> on_sensor_thread_start;
 };
 
 class SimulatedCamera final : public camera::Camera {

@@ -13,6 +13,10 @@ class Doorbell {
   void ring() noexcept;
   // Sleeps until ring() or timeout_ns; true when rung.
   bool wait(std::int64_t timeout_ns) noexcept;
+  // As wait(), for a ring expected at CLOCK_MONOTONIC time `expected_ns`: sleeps until
+  // `lead_ns` before it, then polls (no wake-up to pay when it comes) until `lead_ns` after it,
+  // then sleeps again for the rest of timeout_ns.
+  bool wait_expecting(std::int64_t expected_ns, std::int64_t lead_ns, std::int64_t timeout_ns) noexcept;
 
  private:
   std::atomic<std::uint32_t> rung_{0};

@@ -45,6 +45,10 @@ struct LivePipelineConfig {
   RoiConfig roi{};
   PairingConfig pairing{};
   int detector_workers = 2;
+  // A worker knows when its next frame is due (the trigger period); it sleeps until this long
+  // before, then polls, so that frame does not wait for a wake-up (tens of µs on a VM); 0: it
+  // always sleeps until rung (docs/pipeline.md, "Latency").
+  std::int64_t wake_ahead_ns = 150'000;
   ThreadPlacement capture{"dc-capture", 80, {}};   // one such thread per camera
   // Workers above the tracker: the tracker polls briefly for a partner frame, and that poll
   // must never keep a worker off its CPU (docs/pipeline.md, "Threads").

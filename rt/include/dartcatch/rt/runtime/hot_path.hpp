@@ -10,6 +10,18 @@ namespace dartcatch::rt::hot_path {
 
 // From now on, allocations on the calling thread are counted (its set-up is done).
 void mark_this_thread_hot() noexcept;
+// Code of ours that runs on a thread someone else owns (a camera driver's delivery thread) is
+// counted while one of these lives on that thread.
+class HotScope {
+ public:
+  HotScope() noexcept;
+  ~HotScope();
+  HotScope(const HotScope&) = delete;
+  HotScope& operator=(const HotScope&) = delete;
+
+ private:
+  bool was_hot_;
+};
 // Allocations on hot threads since the process started.
 std::uint64_t allocations() noexcept;
 // Called by an operator new replacement on every allocation, from any thread.
