@@ -4,3 +4,9 @@ file(GLOB_RECURSE DRIVERS_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(dartcatch_drivers STATIC ${DRIVERS_SOURCES})
 target_include_directories(dartcatch_drivers PUBLIC include PRIVATE src)
 target_link_libraries(dartcatch_drivers PUBLIC Eigen3::Eigen PRIVATE dartcatch_warnings)
+
+# The Aravis GigE/USB3 Vision backend (drivers/src/aravis, docs/cameras.md). Private: nothing
+# above drivers/ sees an Aravis or GLib header.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+target_link_libraries(dartcatch_drivers PRIVATE PkgConfig::ARAVIS)
