@@ -9,6 +9,7 @@ PACKAGES="
   libgtest-dev libgmock-dev
   libboost-dev
   libopencv-core-dev libopencv-imgproc-dev
+  libaravis-dev libusb-1.0-0-dev zlib1g-dev aravis-tools-cli
 "
 
 missing=""

@@ -212,6 +212,7 @@ AravisHealth AravisCamera::health() const {
   h.status_missing_packets = s.status_missing_packets.load();
   h.status_timeout = s.status_timeout.load();
   h.status_other = s.status_other.load();
+  h.unplaced = s.frames_unplaced.load();
   h.triggers_sent = s.triggers_sent.load();
   h.triggers_skipped = s.triggers_skipped.load();
   h.timestamps_locked = s.timestamps_locked.load();

@@ -32,12 +32,12 @@ void sleep_until_ns(std::int64_t t) {
 
 void AravisCamera::State::lose(const std::string& reason) {
   if (!connected.load()) return;
-  control_lost_count.fetch_add(1);
   say(who + ": control lost (" + reason + "); the pipeline goes on without it; reconnecting every " +
       seconds(config.reconnect_interval_ns));
   const std::lock_guard lock(camera_mutex);
   close_stream(false);
   disconnect();
+  control_lost_count.fetch_add(1);
 }
 
 void AravisCamera::State::control_loop() {
@@ -101,7 +101,10 @@ void AravisCamera::State::control_loop() {
       GError* e = nullptr;
       {
         const std::lock_guard lock(camera_mutex);
-        arv_camera_get_integer(camera, "Width", &e);
+        // A raw register read: feature values may come from Aravis's cache without asking.
+        // GigE Vision: the control channel privilege register; USB3 Vision: the GenCP version.
+        guint32 value = 0;
+        arv_device_read_register(arv_camera_get_device(camera), is_gv ? 0x0A00 : 0x0000, &value, &e);
       }
       if (e != nullptr) lose("no answer to a register read: " + detail::take_message(e));
       continue;

@@ -55,9 +55,12 @@ void AravisCamera::State::on_buffer_done(ArvBuffer*) {
     f.exposure_start_ns = m.exposure_start_ns;
     const std::size_t bytes = static_cast<std::size_t>(std::max(f.window.width, 0)) * static_cast<std::size_t>(std::max(f.window.height, 0));
     f.bytes = static_cast<std::uint32_t>(std::min(bytes, slot.capacity));
-    f.status = status == ARV_BUFFER_STATUS_SUCCESS && bytes <= slot.capacity ? camera::FrameStatus::complete
-                                                                              : camera::FrameStatus::incomplete;
-    if (status == ARV_BUFFER_STATUS_MISSING_PACKETS) {
+    f.status = status == ARV_BUFFER_STATUS_SUCCESS && bytes <= slot.capacity && m.certain
+                   ? camera::FrameStatus::complete
+                   : camera::FrameStatus::incomplete;
+    if (!m.certain) {
+      frames_unplaced.fetch_add(1, std::memory_order_relaxed);
+    } else if (status == ARV_BUFFER_STATUS_MISSING_PACKETS) {
       status_missing_packets.fetch_add(1, std::memory_order_relaxed);
     } else if (status == ARV_BUFFER_STATUS_TIMEOUT) {
       status_timeout.fetch_add(1, std::memory_order_relaxed);

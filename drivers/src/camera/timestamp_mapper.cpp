@@ -8,8 +8,13 @@ namespace dartcatch::camera {
 TimestampMapper::TimestampMapper(const TriggerTimeline* timeline, double max_drift_ppm)
     : timeline_(timeline), max_drift_(std::max(max_drift_ppm, 0.0) * 1e-6) {}
 
+// Frames the upper bound gets to settle (the smallest transfer time of a few frames) before a
+// trigger is picked by it: the first frames after a start are often the slowest.
+constexpr int kSettleFrames = 32;
+
 void TimestampMapper::reset() {
   have_upper_ = have_lower_ = false;
+  frames_seen_ = 0;
   have_frame_id_ = false;
   last_latency_ns_ = 0;
 }
@@ -41,11 +46,12 @@ MappedFrame TimestampMapper::map(std::int64_t camera_ns, std::int64_t arrival_ns
     out.trigger_sequence = std::max<std::int64_t>(seq, 0);
     out.trigger_ns = timeline_->trigger_ns(out.trigger_sequence);
     const std::int64_t low_sample = out.trigger_ns - camera_ns;
-    if (low_sample <= upper_) {
+    if (frames_seen_ >= kSettleFrames && low_sample <= upper_) {
       lower_ = have_lower_ ? std::max(lower_, low_sample) : low_sample;
       have_lower_ = true;
     }
     out.exposure_start_ns = camera_ns + (have_lower_ ? lower_ : upper_);
+    out.certain = have_lower_;
   } else {
     out.exposure_start_ns = camera_ns + upper_;
     // GigE Vision block ids are 16 bit and skip 0: 65535 is followed by 1.
@@ -59,6 +65,7 @@ MappedFrame TimestampMapper::map(std::int64_t camera_ns, std::int64_t arrival_ns
     last_frame_id_ = frame_id;
     have_frame_id_ = true;
   }
+  ++frames_seen_;
   last_camera_ns_ = camera_ns;
   last_latency_ns_ = arrival_ns - out.exposure_start_ns;
   last_sequence_ = out.trigger_sequence;
@@ -71,6 +78,7 @@ MappedFrame TimestampMapper::map_by_arrival(std::int64_t arrival_ns) {
   if (timeline_ != nullptr) {
     out.trigger_sequence = std::max<std::int64_t>(timeline_->sequence_at_or_before(out.exposure_start_ns), 0);
     out.trigger_ns = timeline_->trigger_ns(out.trigger_sequence);
+    out.certain = false;  // placed by arrival time only
   } else {
     out.trigger_sequence = last_sequence_ + 1;
     out.trigger_ns = out.exposure_start_ns;

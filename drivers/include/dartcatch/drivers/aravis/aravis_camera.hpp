@@ -70,6 +70,7 @@ struct AravisHealth {
   std::uint64_t status_missing_packets = 0;  // delivered incomplete, per buffer status
   std::uint64_t status_timeout = 0;
   std::uint64_t status_other = 0;
+  std::uint64_t unplaced = 0;          // delivered incomplete: trigger not yet pinned (after a start)
   std::uint64_t resent_packets = 0;
   std::uint64_t triggers_sent = 0;     // Software trigger only
   std::uint64_t triggers_skipped = 0;  // while the camera was away

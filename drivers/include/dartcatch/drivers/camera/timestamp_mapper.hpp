@@ -19,13 +19,17 @@ struct MappedFrame {
   std::int64_t trigger_sequence = 0;
   std::int64_t trigger_ns = 0;         // host time of that trigger (the exposure start without a timeline)
   std::int64_t exposure_start_ns = 0;  // host time
+  // With a timeline: the trigger is pinned by the tight bound. Before that (the first frames
+  // after a start, while the upper bound settles) a slow transfer could name the wrong
+  // trigger, so such a frame must not be paired.
+  bool certain = true;
 };
 
 class TimestampMapper {
  public:
   // `timeline` may be null (free-running camera): sequences then count frames by frame id.
   // `max_drift_ppm` bounds how fast the camera clock may walk away from the host's.
-  explicit TimestampMapper(const TriggerTimeline* timeline = nullptr, double max_drift_ppm = 200.0);
+  explicit TimestampMapper(const TriggerTimeline* timeline = nullptr, double max_drift_ppm = 50.0);
 
   void reset();  // a new connection: the camera's clock may have restarted
 
@@ -51,6 +55,7 @@ class TimestampMapper {
   std::int64_t last_sequence_ = -1;
   std::uint64_t last_frame_id_ = 0;
   bool have_frame_id_ = false;
+  int frames_seen_ = 0;  // the upper bound settles over the first frames before it picks triggers
 };
 
 }  // namespace dartcatch::camera
