@@ -13,6 +13,8 @@ bool has_image_leader(ArvBuffer* b) {
   // The timestamp is zeroed before each push and only a leader sets it, so a stale region
   // from the buffer's previous frame is never taken for this one's.
   if (arv_buffer_get_timestamp(b) == 0) return false;
+  // A frame closed by frame-retention may lack its image part: its window is the one applied.
+  if (arv_buffer_get_status(b) == ARV_BUFFER_STATUS_TIMEOUT) return false;
   const ArvBufferPayloadType type = arv_buffer_get_payload_type(b);
   return (type == ARV_BUFFER_PAYLOAD_TYPE_IMAGE || type == ARV_BUFFER_PAYLOAD_TYPE_EXTENDED_CHUNK_DATA) &&
          arv_buffer_get_n_parts(b) > 0;
