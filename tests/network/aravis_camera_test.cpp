@@ -61,6 +61,7 @@ class RenderedLog {
 // named (content and sequence at once), and gives the buffer back.
 Tally stream(GigeTestCell& cell, int camera_index, AravisCamera& cam, TestPool& pool, int want, std::int64_t timeout_ns,
              const std::function<void(const camera::CapturedFrame&)>& each = {}) {
+  const ConsumerPriority priority;  // the pipeline's threads are real-time too
   Tally t;
   RenderedLog log(*cell.fakes[static_cast<std::size_t>(camera_index)]);
   const std::int64_t end = mono_ns() + timeout_ns;
@@ -131,11 +132,29 @@ TEST(AravisCamera, StreamsFiveHundredBitExactFramesPerCameraFromBothSimulators) 
     EXPECT_EQ(t->bit_exact, t->complete);
     EXPECT_TRUE(t->seq_increasing);
   }
-  // The same triggers on both cameras: what the pipeline pairs by.
-  std::size_t common = 0;
-  for (const auto s : t0.seqs) common += t1.seqs.count(s);
-  EXPECT_GE(common, 490u);
+  // The same triggers on both cameras: what the pipeline pairs by. Counted where both were
+  // streaming (each simulator notices AcquisitionStart up to 100 ms late, on its own).
+  ASSERT_FALSE(t0.seqs.empty() || t1.seqs.empty());
+  const std::int64_t from = std::max(*t0.seqs.begin(), *t1.seqs.begin());
+  const std::int64_t to = std::min(*t0.seqs.rbegin(), *t1.seqs.rbegin());
+  std::int64_t common = 0;
+  for (const auto s : t0.seqs) common += s >= from && s <= to && t1.seqs.count(s) > 0;
+  EXPECT_GE(to - from + 1, 450);
+  auto missing = [&](int c, const AravisCamera& cam) {
+    const auto n = cam.counters();
+    const auto l = cell.fakes[static_cast<std::size_t>(c)]->line_counters();
+    return "cam" + std::to_string(c) + ": line pulses " + std::to_string(l.pulses) + ", missed by the simulator " +
+           std::to_string(l.overlaps) + ", sensor drops " + std::to_string(n.sensor_drops) + ", underruns " +
+           std::to_string(n.underruns) + "; ";
+  };
+  std::printf("triggers %lld..%lld, on both %lld; %s%s\n", static_cast<long long>(from), static_cast<long long>(to),
+              static_cast<long long>(common), missing(0, *cam0).c_str(), missing(1, *cam1).c_str());
+  EXPECT_GE(common, (to - from + 1) * 98 / 100)
+      << "triggers " << from << ".." << to << "; " << missing(0, *cam0) << missing(1, *cam1);
   EXPECT_TRUE(cam0->health().timestamps_locked);
+  // The frames were the cell's trigger line on each simulator's Line0.
+  EXPECT_GE(cell.fakes[0]->line_counters().pulses, 500u);
+  EXPECT_GE(cell.fakes[1]->line_counters().pulses, 500u);
   // Every slot back, as a frame not yet taken or a buffer never filled: none stranded in Aravis.
   std::size_t returned = 0;
   while (cam0->wait_frame(0)) ++returned;
@@ -321,7 +340,9 @@ class Recorder final : public camera::FrameHandler {
 TEST(AravisCamera, HandlerModeDeliversEveryFrameOnTheStreamThread) {
   GigeTestCell cell(100.0);
   cell.start_fakes();
-  auto cam = open_camera(cell.camera_config(0));
+  auto config = cell.camera_config(0);
+  config.trigger_source = "Software";  // the driver's own trigger line
+  auto cam = open_camera(config);
   ASSERT_TRUE(cam);
   TestPool pool(16, static_cast<std::size_t>(cell.scene.width) * cell.scene.height);
   auto recorder = std::make_unique<Recorder>();
@@ -347,6 +368,7 @@ TEST(AravisCamera, HandlerModeDeliversEveryFrameOnTheStreamThread) {
   cam->stop();
   EXPECT_GE(complete, 200);
   EXPECT_EQ(bit_exact, complete);
+  EXPECT_GE(cam->health().triggers_sent, 200u);
   EXPECT_FALSE(recorder->on_caller_thread);
 }
 

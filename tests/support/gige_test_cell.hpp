@@ -5,6 +5,9 @@
 // shm frame pool, and the expected pixels of any frame for bit-exact checks.
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cstring>
 #include <memory>
 #include <string>
@@ -25,6 +28,29 @@ inline std::int64_t mono_ns() {
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
+
+// The calling thread at SCHED_FIFO 80 while it lives (the pipeline's capture and detector
+// threads are real-time in the cell): at normal priority on a loaded machine it would keep the
+// camera's buffers too long. Not permitted: stays as it is.
+class ConsumerPriority {
+ public:
+  ConsumerPriority() {
+    pthread_getschedparam(pthread_self(), &policy_, &param_);
+    sched_param rt{};
+    rt.sched_priority = 80;
+    changed_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt) == 0;
+  }
+  ~ConsumerPriority() {
+    if (changed_) pthread_setschedparam(pthread_self(), policy_, &param_);
+  }
+  ConsumerPriority(const ConsumerPriority&) = delete;
+  ConsumerPriority& operator=(const ConsumerPriority&) = delete;
+
+ private:
+  int policy_ = SCHED_OTHER;
+  sched_param param_{};
+  bool changed_ = false;
+};
 
 class PrivateNetwork : public ::testing::Environment {
  public:
@@ -61,6 +87,7 @@ struct GigeTestCell {
       f.address = addresses[c];
       f.serial = "DC" + std::to_string(c);
       f.camera = c;
+      f.thread_priority = 85;  // the camera is hardware: host load must not make it miss triggers
       fakes.push_back(std::make_unique<aravis::FakeGigeCamera>(*renderer, throws, *clock, scene, f));
     }
   }
@@ -80,9 +107,16 @@ struct GigeTestCell {
     a.height = scene.height;
     a.exposure_us = static_cast<double>(scene.exposure_ns) / 1000.0;
     a.packet_size = 8000;
-    a.trigger_source = "Software";
+    // The cell's trigger line into each simulator's Line0, as in the robot cell; tests of the
+    // driver's own Software trigger line set "Software".
+    a.trigger_source = "Line0";
     a.timeline = timeline.get();
+    a.clock = aravis::CameraClock::host_realtime;  // the simulator stamps frames with the host's wall clock
     a.max_buffers = 16;
+    // Aravis's receive thread as in the cell (SCHED_FIFO, above the simulators' 85): starved
+    // at normal priority it would close frames by frame-retention while their packets wait.
+    a.stream_priority = 86;
+    a.socket_buffer_bytes = 4 << 20;
     a.reconnect_interval_ns = 200'000'000;
     return a;
   }

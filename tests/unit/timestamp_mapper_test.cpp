@@ -80,5 +80,25 @@ TEST(TimestampMapper, ACameraClockRestartIsRelearnt) {
   EXPECT_GT(certain_right, 20);
 }
 
+TEST(TimestampMapper, ASynchronisedCameraClockNamesEveryFrameByItsOwnTimestampHoweverLateItArrives) {
+  GridTimeline line;
+  TimestampMapper m(&line);
+  std::int64_t expected_frames = 0;
+  for (std::int64_t seq = 0; seq < 200; seq += 1 + (seq % 7 == 3)) {  // some triggers missed
+    const std::int64_t exposure = line.trigger_ns(seq) + kDelay;
+    // Delivered 10-30 ms late (more than a period) throughout, in a varying order of lateness.
+    const std::int64_t latency = 10'000'000 + ((seq * 7'919) % 20'000'000);
+    const MappedFrame f = m.map_synchronised(exposure + kCameraMinusHost, -kCameraMinusHost, exposure + latency);
+    EXPECT_TRUE(f.certain);
+    EXPECT_EQ(f.trigger_sequence, seq);
+    EXPECT_EQ(f.trigger_ns, line.trigger_ns(seq));
+    EXPECT_EQ(f.exposure_start_ns, exposure);
+    ++expected_frames;
+  }
+  EXPECT_GT(expected_frames, 150);
+  EXPECT_TRUE(m.locked());
+  EXPECT_EQ(m.offset_ns(), -kCameraMinusHost);
+}
+
 }  // namespace
 }  // namespace dartcatch::camera

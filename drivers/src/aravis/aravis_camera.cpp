@@ -34,6 +34,14 @@ std::int64_t now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+std::int64_t monotonic_minus_realtime_ns() {
+  timespec mono{}, real{};
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  clock_gettime(CLOCK_REALTIME, &real);
+  return (static_cast<std::int64_t>(mono.tv_sec) - static_cast<std::int64_t>(real.tv_sec)) * 1'000'000'000 +
+         (mono.tv_nsec - real.tv_nsec);
+}
+
 void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, std::int64_t timeout_ns) {
   timespec rel{};
   const std::int64_t t = std::max<std::int64_t>(timeout_ns, 0);

@@ -44,6 +44,8 @@ std::uint64_t pack(const SensorWindow& w);
 SensorWindow unpack(std::uint64_t bits);
 
 std::int64_t now_ns();
+// CLOCK_MONOTONIC - CLOCK_REALTIME now (two vDSO reads, no system call): follows clock steps.
+std::int64_t monotonic_minus_realtime_ns();
 void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, std::int64_t timeout_ns);
 void futex_wake(std::atomic<std::uint32_t>& word);
 

@@ -221,6 +221,12 @@ Result<void> AravisCamera::State::open_stream() {
   if (ARV_IS_GV_STREAM(stream)) {
     g_object_set(stream, "packet-resend", config.packet_resend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER,
                  "frame-retention", static_cast<guint>(std::max<std::int64_t>(config.frame_retention_ns / 1000, 1000)), nullptr);
+    if (config.socket_buffer_bytes > 0) {
+      // Room for several frames: a receive thread kept off the CPU for a moment must not
+      // cost packets (the kernel caps it at net.core.rmem_max).
+      g_object_set(stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                   static_cast<gint>(config.socket_buffer_bytes), nullptr);
+    }
   }
   push_parked();
   stream_open.store(true);

@@ -2,12 +2,17 @@
 
 #include <arv.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
 #include <ctime>
 #include <mutex>
+#include <thread>
 
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "dartcatch/drivers/sim/clock_timeline.hpp"
+#include "sim/spsc_queue.hpp"
 
 namespace dartcatch::aravis {
 
@@ -18,6 +23,17 @@ std::int64_t clock_ns(clockid_t id) {
   clock_gettime(id, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
+
+void make_realtime(int priority) {
+  if (priority <= 0) return;
+  sched_param param{};
+  param.sched_priority = priority;
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);  // refused: normal priority, still correct
+}
+
+// Registers of Aravis's simulator (arvfakecamera.h) for the FrameStart trigger.
+constexpr guint32 kTriggerSourceLine0 = 0;
+constexpr guint32 kTriggerSourceSoftware = 1;
 
 }  // namespace
 
@@ -40,6 +56,18 @@ struct FakeGigeCamera::Impl {
   FakeGigeConfig config;
   ArvGvFakeCamera* gv = nullptr;
   std::atomic<std::uint64_t> frames{0};
+  bool simulator_thread_tuned = false;  // the simulator's thread only
+
+  // The Line0 input. Aravis's simulator only exposes on its software-trigger register while
+  // TriggerSource reads Software, so a pulse sets both, and the render that answers the last
+  // pending pulse puts Line0 back: TriggerSource reads Software for the moment between
+  // (~1 ms). Pulses wait in a queue, as in a camera's frame memory: a moment the simulator's
+  // thread is kept off the CPU delays frames, it loses none (unless 16 are waiting).
+  std::thread line;
+  std::atomic<bool> line_stop{false};
+  sim::detail::SpscQueue<std::int64_t> line_pending{16};  // pulses not yet exposed, oldest first
+  std::atomic<bool> line_pressed{false};                   // TriggerSource is Software because of pulses
+  std::atomic<std::uint64_t> line_pulses{0}, line_overlaps{0};
   mutable std::mutex log_mutex;
   std::vector<RenderedFrame> log = std::vector<RenderedFrame>(4096);
   std::size_t log_next = 0;
@@ -51,7 +79,26 @@ struct FakeGigeCamera::Impl {
   // Runs on the simulator's thread after it accepted a trigger: the exposure of the last
   // trigger, as the simulated camera renders it.
   void render(ArvBuffer* buffer) {
+    if (!simulator_thread_tuned) {
+      simulator_thread_tuned = true;
+      make_realtime(config.thread_priority);
+    }
     ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);
+    const std::int64_t pulsed = line_pending.pop().value_or(-1);
+    if (line_pressed.load()) {
+      if (line_pending.free_slots() < line_pending.capacity()) {
+        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);  // the next one waits
+      } else {
+        line_pressed.store(false);
+        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceLine0);
+        // A pulse that came in between must not wait for the one after it.
+        if (line_pending.free_slots() < line_pending.capacity()) {
+          line_pressed.store(true);
+          arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceSoftware);
+          arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
+        }
+      }
+    }
     guint32 x = 0, y = 0, w = 0, h = 0;
     arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_X_OFFSET, &x);
     arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_Y_OFFSET, &y);
@@ -61,10 +108,12 @@ struct FakeGigeCamera::Impl {
     if (out == nullptr) return;
     const std::int64_t mono = clock_ns(CLOCK_MONOTONIC);
     const std::int64_t wall_minus_mono = clock_ns(CLOCK_REALTIME) - mono;
-    // The last trigger: the simulator answers a trigger within its poll period (1 ms), far
-    // inside a frame period. A thread delayed past the next trigger renders that one (the
-    // frame then repeats a sequence: the driver reports it as the camera stamped it).
-    const std::int64_t seq = std::max<std::int64_t>(timeline.sequence_at_or_before(mono), 0);
+    // Line0: the trigger that pulsed, however late the simulator's thread got to it. Software:
+    // the last trigger before now (the simulator answers within its 1 ms poll; a command that
+    // reaches it after the next trigger time is taken for that trigger, as a camera exposing
+    // when the command arrives would).
+    const std::int64_t seq =
+        pulsed >= 0 ? pulsed : std::max<std::int64_t>(timeline.sequence_at_or_before(mono), 0);
     const std::int64_t exposure_start =
         sim::exposure_start_ns(scene, config.camera, sim::TriggerEvent{seq, clock.trigger_ns(seq)});
     const sim::Window window{static_cast<int>(x), static_cast<int>(y), static_cast<int>(w), static_cast<int>(h)};
@@ -78,6 +127,45 @@ struct FakeGigeCamera::Impl {
       log[log_next++ % log.size()] = r;
     }
     frames.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  // The cell's trigger line into Line0: a pulse at each trigger time while the camera is
+  // acquiring with TriggerMode On on Line0.
+  void line_loop() {
+    pthread_setname_np(pthread_self(), "fake-gige-line");
+    make_realtime(config.thread_priority);
+    std::int64_t seq = timeline.sequence_at_or_before(clock_ns(CLOCK_MONOTONIC)) + 1;
+    while (!line_stop.load()) {
+      const std::int64_t due = clock.trigger_ns(seq);
+      const std::int64_t now = clock_ns(CLOCK_MONOTONIC);
+      if (now < due) {
+        // Short slices so stop() is noticed.
+        const std::int64_t until = std::min(due, now + 20'000'000);
+        timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        continue;
+      }
+      ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);
+      guint32 mode = 0, source = 0, acquiring = 0;
+      arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_MODE, &mode);
+      arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, &source);
+      arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_ACQUISITION, &acquiring);
+      const bool on_line0 = source == kTriggerSourceLine0 || (source == kTriggerSourceSoftware && line_pressed.load());
+      if (mode == 1 && on_line0 && acquiring != 0) {
+        line_pulses.fetch_add(1, std::memory_order_relaxed);
+        if (!line_pending.push(seq)) line_overlaps.fetch_add(1, std::memory_order_relaxed);
+        line_pressed.store(true);
+        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceSoftware);
+        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
+      } else if (acquiring == 0 && line_pending.free_slots() < line_pending.capacity()) {
+        // Acquisition stopped before these pulses were exposed: no frames for them, after a
+        // restart either. (The simulator's thread only takes pulses while acquiring.)
+        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 0);
+        while (line_pending.pop()) {
+        }
+      }
+      ++seq;
+    }
   }
 };
 
@@ -109,11 +197,19 @@ Result<void> FakeGigeCamera::start() {
   arv_fake_camera_set_fill_pattern(fake, &Impl::fill, impl_.get());
   arv_fake_camera_set_trigger_frequency(fake, config_.trigger_poll_hz);
   set_lost_packet_ratio(config_.lost_packet_ratio);
+  impl_->simulator_thread_tuned = false;  // a new simulator thread
+  while (impl_->line_pending.pop()) {
+  }
+  impl_->line_pressed.store(false);
+  impl_->line_stop.store(false);
+  impl_->line = std::thread([impl = impl_.get()] { impl->line_loop(); });
   return {};
 }
 
 void FakeGigeCamera::stop() {
   if (impl_->gv == nullptr) return;
+  impl_->line_stop.store(true);
+  if (impl_->line.joinable()) impl_->line.join();
   g_object_unref(impl_->gv);  // joins the simulator's thread and closes its sockets
   impl_->gv = nullptr;
 }
@@ -126,6 +222,10 @@ void FakeGigeCamera::set_lost_packet_ratio(double ratio) {
 }
 
 std::uint64_t FakeGigeCamera::frames_rendered() const { return impl_->frames.load(); }
+
+FakeLineCounters FakeGigeCamera::line_counters() const {
+  return FakeLineCounters{impl_->line_pulses.load(), impl_->line_overlaps.load()};
+}
 
 std::vector<RenderedFrame> FakeGigeCamera::rendered_log() const {
   const std::lock_guard lock(impl_->log_mutex);

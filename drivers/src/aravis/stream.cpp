@@ -9,10 +9,12 @@ namespace dartcatch::aravis {
 
 namespace {
 
+// The timestamp is zeroed before each push and only a leader sets it, so a stale value from
+// the buffer's previous frame is never taken for this one's.
+bool has_leader(ArvBuffer* b) { return arv_buffer_get_timestamp(b) != 0; }
+
 bool has_image_leader(ArvBuffer* b) {
-  // The timestamp is zeroed before each push and only a leader sets it, so a stale region
-  // from the buffer's previous frame is never taken for this one's.
-  if (arv_buffer_get_timestamp(b) == 0) return false;
+  if (!has_leader(b)) return false;
   // A frame closed by frame-retention may lack its image part: its window is the one applied.
   if (arv_buffer_get_status(b) == ARV_BUFFER_STATUS_TIMEOUT) return false;
   const ArvBufferPayloadType type = arv_buffer_get_payload_type(b);
@@ -47,10 +49,17 @@ void AravisCamera::State::on_buffer_done(ArvBuffer*) {
       arv_buffer_get_image_region(b, &x, &y, &w, &h);
       f.window = SensorWindow{x - origin_x, y - origin_y, w, h};
       const auto camera_ns = static_cast<std::int64_t>(static_cast<double>(arv_buffer_get_timestamp(b)) * ns_per_tick);
-      m = mapper.map(camera_ns, arrival, arv_buffer_get_frame_id(b));
+      m = config.clock == CameraClock::host_realtime
+              ? mapper.map_synchronised(camera_ns, detail::monotonic_minus_realtime_ns(), arrival)
+              : mapper.map(camera_ns, arrival, arv_buffer_get_frame_id(b));
     } else {
       f.window = detail::unpack(window_applied.load(std::memory_order_acquire));
-      m = mapper.map_by_arrival(arrival);
+      // A frame closed by frame-retention still has its leader's timestamp: with a synchronised
+      // clock that places it exactly; otherwise its arrival does (less surely).
+      m = config.clock == CameraClock::host_realtime && has_leader(b)
+              ? mapper.map_synchronised(static_cast<std::int64_t>(static_cast<double>(arv_buffer_get_timestamp(b)) * ns_per_tick),
+                                        detail::monotonic_minus_realtime_ns(), arrival)
+              : mapper.map_by_arrival(arrival);
     }
     f.trigger_sequence = m.trigger_sequence;
     f.trigger_ns = m.trigger_ns;

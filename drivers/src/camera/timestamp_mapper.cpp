@@ -72,6 +72,28 @@ MappedFrame TimestampMapper::map(std::int64_t camera_ns, std::int64_t arrival_ns
   return out;
 }
 
+MappedFrame TimestampMapper::map_synchronised(std::int64_t camera_ns, std::int64_t host_offset_ns,
+                                              std::int64_t arrival_ns) {
+  MappedFrame out;
+  out.exposure_start_ns = camera_ns + host_offset_ns;
+  if (timeline_ != nullptr) {
+    // Exposure starts µs after the trigger; a quarter period of slack either way covers the
+    // synchronisation error and the camera's trigger delay.
+    const std::int64_t period = std::max<std::int64_t>(timeline_->period_ns(), 1);
+    out.trigger_sequence = std::max<std::int64_t>(timeline_->sequence_at_or_before(out.exposure_start_ns + period / 4), 0);
+    out.trigger_ns = timeline_->trigger_ns(out.trigger_sequence);
+  } else {
+    out.trigger_sequence = last_sequence_ + 1;
+    out.trigger_ns = out.exposure_start_ns;
+  }
+  lower_ = upper_ = host_offset_ns;
+  have_lower_ = have_upper_ = true;
+  last_camera_ns_ = camera_ns;
+  last_latency_ns_ = arrival_ns - out.exposure_start_ns;
+  last_sequence_ = out.trigger_sequence;
+  return out;
+}
+
 MappedFrame TimestampMapper::map_by_arrival(std::int64_t arrival_ns) {
   MappedFrame out;
   out.exposure_start_ns = arrival_ns - last_latency_ns_;

@@ -23,6 +23,13 @@ enum class ResizeMode : std::uint8_t {
             // does up to the size acquisition started with)
 };
 
+// Where the camera's timestamps come from (docs/cameras.md, "Timestamps and triggers").
+enum class CameraClock : std::uint8_t {
+  own,            // the camera's free-running counter: the offset to the host is learnt from arrivals and triggers
+  host_realtime,  // synchronised to the host's CLOCK_REALTIME (PTP-locked camera, host on the same grandmaster
+                  // through phc2sys; the simulated GigE camera): each frame is placed by its own timestamp
+};
+
 struct AravisCameraConfig {
   std::string name = "cam0";  // in messages and CameraInfo
   std::string id;             // Aravis device id ("Aravis-Fake-DC0"), serial number or IP address
@@ -46,10 +53,12 @@ struct AravisCameraConfig {
   const camera::TriggerTimeline* timeline = nullptr;
   std::int64_t first_sequence = 0;   // Software trigger: first and last trigger fired
   std::int64_t last_sequence = -1;   // -1: until stop()
+  CameraClock clock = CameraClock::own;
   ResizeMode resize = ResizeMode::restart;
   std::uint32_t max_buffers = 64;    // buffer ids the caller may use: 0 .. max_buffers - 1
   bool packet_socket = false;        // Aravis's packet socket hands data over every few ms
   bool packet_resend = true;
+  int socket_buffer_bytes = 0;       // GigE receive socket buffer; 0: Aravis's (one payload)
   std::int64_t frame_retention_ns = 30'000'000;  // an unfinished frame is closed (TIMEOUT) after this
   std::int64_t reconnect_interval_ns = 500'000'000;
   std::int64_t liveness_interval_ns = 250'000'000;  // control thread probes the camera this often

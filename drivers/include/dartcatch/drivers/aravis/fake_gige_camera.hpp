@@ -5,6 +5,11 @@
 // the network bit-exact give the same detections as the simulator and its recordings. The
 // frame's timestamp is its exposure start (on the camera's clock, wall time like the
 // simulator's own), so the driver's time mapping is tested for real. docs/cameras.md.
+//
+// Triggers: Software (TriggerSoftware over GVCP: the frame is the trigger at or before the
+// moment the simulator took it), or Line0, which Aravis's simulator lacks: here the cell's
+// trigger clock is wired to it (a thread pulses at each trigger time) and each frame is the
+// trigger that pulsed, whenever the simulator gets round to it (docs/cameras.md).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -35,6 +40,16 @@ struct FakeGigeConfig {
   double trigger_poll_hz = 1000.0;     // how often the simulator looks at its trigger register
   double lost_packet_ratio = 0.0;      // GVSP packets it drops on purpose (0..1)
   std::string genicam_xml;             // its GenICam description from this file ("": the built-in one)
+  // SCHED_FIFO priority of the simulator's threads (its trigger line and Aravis's simulator
+  // thread, which renders and sends): the simulated camera is hardware, and host load must
+  // not make it miss triggers. 0: normal priority; not permitted: normal priority.
+  int thread_priority = 0;
+};
+
+// What the simulator's Line0 input saw (the cell's trigger line wired to it).
+struct FakeLineCounters {
+  std::uint64_t pulses = 0;    // triggers on the line while the camera was acquiring on Line0
+  std::uint64_t overlaps = 0;  // pulses that found 16 still waiting to be exposed: missed
 };
 
 class FakeGigeCamera {
@@ -53,6 +68,7 @@ class FakeGigeCamera {
   std::string device_id() const { return "Aravis-Fake-" + config_.serial; }
   const FakeGigeConfig& config() const { return config_; }
   std::uint64_t frames_rendered() const;
+  FakeLineCounters line_counters() const;
   // The last frames rendered (up to 4096 back), newest last; for tests.
   std::vector<RenderedFrame> rendered_log() const;
   // The built-in GenICam description (to write a modified one for tests of missing features).

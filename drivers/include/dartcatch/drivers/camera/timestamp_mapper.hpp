@@ -36,6 +36,12 @@ class TimestampMapper {
   // A frame stamped `camera_ns` (camera clock, in ns) that was complete on the host at
   // `arrival_ns`; `frame_id` is the camera's block id (used without a timeline).
   MappedFrame map(std::int64_t camera_ns, std::int64_t arrival_ns, std::uint64_t frame_id);
+  // A camera whose clock is synchronised to a host clock (PTP-locked cameras with the host
+  // disciplined to the same grandmaster; the simulated GigE camera): `host_offset_ns` is that
+  // host clock's offset to CLOCK_MONOTONIC, read when the frame arrived. The frame is placed by
+  // its own timestamp alone, so a late delivery cannot give it a neighbouring trigger, and it
+  // is certain from the first frame (nothing to settle).
+  MappedFrame map_synchronised(std::int64_t camera_ns, std::int64_t host_offset_ns, std::int64_t arrival_ns);
   // A frame without a usable timestamp (leader lost): placed by its arrival and the transfer
   // time seen on the last good frame.
   MappedFrame map_by_arrival(std::int64_t arrival_ns);
