@@ -6,7 +6,7 @@
 # what differs. Keys, ranges and meanings: docs/configuration.md. A test loads this file and
 # checks that it equals the built-in defaults, so it cannot drift from them.
 
-cameras: sim              # camera backend: only "sim" so far (Aravis cameras: issue 6, not done)
+cameras: sim              # camera backend: "sim", "aravis" (GigE/USB3 Vision cameras) or "aravis-fake"
 setpoints: sim-robot      # setpoint sink: only "sim-robot" so far (CAN sink: issue 7, not done)
 duration_s: 0             # stop after this many seconds; 0 = run until SIGINT/SIGTERM
 status_interval_s: 1      # period of the live status line, seconds
@@ -31,6 +31,27 @@ sim:
   link_bits_per_s: 1e9            # camera link bandwidth: sets when a frame is complete
   sensor_thread:                  # each simulated camera's "hardware": it also publishes frames
     priority: 85                  # above capture (80): nothing on the host delays a frame
+    cpus: []
+
+# Aravis cameras (cameras: aravis or aravis-fake; docs/cameras.md). aravis-fake starts two
+# simulated GigE cameras on 127.0.0.1 and 127.0.0.2 in a private network namespace (their
+# addresses, not camera0/camera1) serving the simulated scene.
+aravis:
+  camera0: "127.0.0.1"            # device id, serial number or IP address (`dartcatch cameras`)
+  camera1: "127.0.0.2"
+  pixel_format: "BayerRG8"        # BayerRG8, BayerGR8, BayerGB8 or BayerBG8
+  exposure_us: 1000               # ExposureTime (or ExposureTimeAbs), microseconds
+  gain: 0                         # Gain (or GainRaw), in the camera's units
+  packet_size: 8000               # GevSCPSPacketSize, bytes; 0 = leave as the camera has it
+  frame_rate: 0                   # AcquisitionFrameRate; 0 = leave (triggered cameras)
+  trigger_source: "Line0"         # Line0, Line1, ... or Software (the driver fires at sim.fps)
+  trigger_activation: "RisingEdge"  # "" = leave as the camera has it
+  clock: "own"                    # "own" (offset learnt) or "host_realtime" (PTP-synchronised cameras)
+  socket_buffer_bytes: 4194304    # receive socket buffer (capped by net.core.rmem_max)
+  frame_retention_ms: 30          # an unfinished frame is closed (incomplete) after this
+  reconnect_interval_ms: 500      # a lost camera is reopened this often
+  stream_thread:                  # Aravis's receive thread: fills the pool slots, publishes frames
+    priority: 86                  # above the sensor threads' 85
     cpus: []
 
 # The simulated robot that moves the board toward the setpoints.

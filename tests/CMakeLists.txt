@@ -27,3 +27,7 @@ endforeach()
 
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh)
 set_tests_properties(layering PROPERTIES LABELS unit)
+
+# The command itself over GigE (network/fake_gige_run_test.cpp runs the built binary).
+target_compile_definitions(fake_gige_run_test PRIVATE DARTCATCH_BINARY="$<TARGET_FILE:dartcatch>")
+add_dependencies(fake_gige_run_test dartcatch)

@@ -223,11 +223,62 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"sim:\n  fps: 1000\n  exposure_ns: 1000000\n", 3,
                   "sim.exposure_ns (1000000) must be shorter than the frame period at sim.fps 1000 (1000000 ns)"}));
 
-TEST_F(RunConfigFile, CamerasOtherThanSimPointToIssue6) {
-  const std::string error = error_of("cameras: aravis\n");
-  EXPECT_EQ(error.rfind(where(1) + "cameras: only \"sim\"", 0), 0u) << error;
-  EXPECT_NE(error.find("got 'aravis'"), std::string::npos) << error;
-  EXPECT_NE(error.find("Aravis backend, which is issue 6 work and not done yet"), std::string::npos) << error;
+TEST_F(RunConfigFile, UnknownCameraBackendNamesTheThreeThereAre) {
+  const std::string error = error_of("cameras: usb\n");
+  EXPECT_EQ(error.rfind(where(1) + "cameras: must be \"sim\"", 0), 0u) << error;
+  EXPECT_NE(error.find("\"aravis\""), std::string::npos) << error;
+  EXPECT_NE(error.find("\"aravis-fake\""), std::string::npos) << error;
+  EXPECT_NE(error.find("got 'usb'"), std::string::npos) << error;
+}
+
+TEST_F(RunConfigFile, AravisKeysOverrideTheirFields) {
+  auto loaded = load_run_config(write(
+      "cameras: aravis\n"
+      "aravis:\n"
+      "  camera0: \"192.168.10.11\"\n"
+      "  camera1: \"S1234\"\n"
+      "  pixel_format: \"BayerGB8\"\n"
+      "  exposure_us: 250\n"
+      "  gain: 3.5\n"
+      "  packet_size: 9000\n"
+      "  frame_rate: 200\n"
+      "  trigger_source: \"Software\"\n"
+      "  trigger_activation: \"\"\n"
+      "  clock: \"host_realtime\"\n"
+      "  frame_retention_ms: 12.5\n"
+      "  stream_thread:\n"
+      "    priority: 70\n"
+      "    cpus: [1]\n"));
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  const AravisRunConfig& a = loaded->aravis;
+  EXPECT_EQ(loaded->cameras, "aravis");
+  EXPECT_EQ(a.camera0, "192.168.10.11");
+  EXPECT_EQ(a.camera1, "S1234");
+  EXPECT_EQ(a.pixel_format, "BayerGB8");
+  EXPECT_EQ(a.exposure_us, 250.0);
+  EXPECT_EQ(a.gain, 3.5);
+  EXPECT_EQ(a.packet_size, 9000);
+  EXPECT_EQ(a.frame_rate, 200.0);
+  EXPECT_EQ(a.trigger_source, "Software");
+  EXPECT_EQ(a.trigger_activation, "");
+  EXPECT_EQ(a.clock, "host_realtime");
+  EXPECT_EQ(a.frame_retention_ns, 12'500'000);
+  EXPECT_EQ(a.stream_thread.priority, 70);
+  EXPECT_EQ(a.stream_thread.cpus, std::vector<int>{1});
+  EXPECT_EQ(a.socket_buffer_bytes, 4 << 20);  // untouched: default
+}
+
+TEST_F(RunConfigFile, AravisValuesOutOfRangeNameTheKey) {
+  EXPECT_EQ(error_of("aravis:\n  pixel_format: \"Mono8\"\n"),
+            where(2) + "aravis.pixel_format: must be one of BayerRG8, BayerGR8, BayerGB8, BayerBG8; got 'Mono8'");
+  EXPECT_EQ(error_of("aravis:\n  clock: \"ptp\"\n"), where(2) + "aravis.clock: must be one of own, host_realtime; got 'ptp'");
+  EXPECT_EQ(error_of("aravis:\n  camera1: \"\"\n"),
+            where(2) + "aravis.camera1: must name the camera (device id, serial number or IP address; `dartcatch "
+                       "cameras` lists them)");
+  EXPECT_EQ(error_of("aravis:\n  packet_size: 70000\n"), where(2) + "aravis.packet_size: must be 0..65535, got 70000");
+  EXPECT_EQ(error_of("aravis:\n  exposure_us: 0\n"), where(2) + "aravis.exposure_us: must be > 0 and <= 10000000, got 0");
+  const std::string e = error_of("aravis:\n  trigger_source: \"Line 0\"\n");
+  EXPECT_EQ(e.rfind(where(2) + "aravis.trigger_source: must be a GenICam enumeration entry", 0), 0u) << e;
 }
 
 TEST_F(RunConfigFile, SyntaxErrorsOfTheSubsetNameTheLine) {
@@ -300,6 +351,11 @@ TEST_F(RunConfigFile, FormatLoadsBackToEqualValues) {
   config.pipeline.pairing.max_wait_ns = 1'234'567;
   config.pipeline.pool_slots = 32;
   config.pipeline.shm_prefix = "/dc \"quoted\"";
+  config.cameras = "aravis-fake";
+  config.aravis.camera1 = "Aravis-Fake-\"DC1\"";
+  config.aravis.exposure_us = 1.0 / 3.0;
+  config.aravis.frame_retention_ns = 7'654'321;
+  config.aravis.stream_thread = {"arv-stream", 60, {0}};
   ASSERT_TRUE(validate_run_config(config).has_value()) << validate_run_config(config).error().message;
 
   const std::string text = format_run_config(config);
@@ -323,6 +379,11 @@ TEST_F(RunConfigFile, FormatLoadsBackToEqualValues) {
   EXPECT_EQ(back.pipeline.pairing.max_wait_ns, config.pipeline.pairing.max_wait_ns);
   EXPECT_EQ(back.pipeline.pool_slots, 32u);
   EXPECT_EQ(back.pipeline.shm_prefix, config.pipeline.shm_prefix);
+  EXPECT_EQ(back.cameras, "aravis-fake");
+  EXPECT_EQ(back.aravis.camera1, config.aravis.camera1);
+  EXPECT_EQ(back.aravis.exposure_us, config.aravis.exposure_us);
+  EXPECT_EQ(back.aravis.frame_retention_ns, config.aravis.frame_retention_ns);
+  EXPECT_EQ(back.aravis.stream_thread.cpus, config.aravis.stream_thread.cpus);
   // And the text differs from the defaults' (the comparison above is not vacuous).
   EXPECT_NE(text, format_run_config(RunConfig{}));
 }

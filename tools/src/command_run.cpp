@@ -82,6 +82,7 @@ int run_run(Args args) {
     return 1;
   }
   std::fputs(format_summary(result->summary).c_str(), stdout);
+  for (const std::string& line : result->camera_report) std::printf("camera %s\n", line.c_str());
   if (!summary_json.empty()) {
     if (auto w = write_summary_json(summary_json, result->summary); !w) {
       std::fprintf(stderr, "dartcatch run: %s\n", w.error().message.c_str());

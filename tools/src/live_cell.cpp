@@ -1,5 +1,7 @@
 #include "live_cell.hpp"
 
+#include "live_gige_cell.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -9,22 +11,41 @@
 
 namespace dartcatch::tools {
 
-namespace {
-
 // Enough throws for the run: a throw takes its flight plus the gap, well over 0.4 s; an open
 // run gets an hour's worth.
-int throws_for(const RunConfig& config) {
+int throws_for_run(const RunConfig& config) {
   const sim::SceneConfig& s = config.sim.scene;
   if (s.throws > 0) return s.throws;
   const double seconds = config.duration_s > 0.0 ? config.duration_s : 3600.0;
   return std::max(1, static_cast<int>(std::ceil(seconds / (0.4 + s.gap_between_throws_s))) + 1);
 }
 
-}  // namespace
+camera::CameraCounters sum_counters(const std::vector<camera::Camera*>& cameras) {
+  camera::CameraCounters sum;
+  for (const camera::Camera* c : cameras) {
+    const camera::CameraCounters k = c->counters();
+    sum.frames += k.frames;
+    sum.incomplete += k.incomplete;
+    sum.underruns += k.underruns;
+    sum.sensor_drops += k.sensor_drops;
+    sum.window_changes += k.window_changes;
+    sum.discarded_at_stop += k.discarded_at_stop;
+  }
+  return sum;
+}
+
+Result<std::unique_ptr<LiveCell>> make_live_cell(const RunConfig& config, std::int64_t start_margin_ns) {
+  if (config.cameras == "aravis" || config.cameras == "aravis-fake") {
+    auto cell = LiveGigeCell::create(config, start_margin_ns);
+    if (!cell) return std::unexpected(cell.error());
+    return std::unique_ptr<LiveCell>(std::move(*cell));
+  }
+  return std::unique_ptr<LiveCell>(std::make_unique<LiveSimCell>(config, start_margin_ns));
+}
 
 LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
     : scene_(config.sim.scene), epoch_ns_(0) {
-  scene_.throws = throws_for(config);
+  scene_.throws = throws_for_run(config);
   rig_ = sim::default_rig(scene_);
   throws_ = sim::generate_throws(scene_, geometry_);
   if (config.duration_s > 0.0) {
@@ -87,18 +108,15 @@ std::uint64_t LiveSimCell::camera_frames_finished() const {
   return n;
 }
 
+std::string LiveSimCell::description() const {
+  return "simulated stereo cell: " + std::to_string(cameras_.size()) + " cameras at " +
+         std::to_string(static_cast<int>(scene_.fps)) + " fps";
+}
+
 camera::CameraCounters LiveSimCell::camera_counters() const {
-  camera::CameraCounters sum;
-  for (const auto& c : cameras_) {
-    const camera::CameraCounters k = c->counters();
-    sum.frames += k.frames;
-    sum.incomplete += k.incomplete;
-    sum.underruns += k.underruns;
-    sum.sensor_drops += k.sensor_drops;
-    sum.window_changes += k.window_changes;
-    sum.discarded_at_stop += k.discarded_at_stop;
-  }
-  return sum;
+  std::vector<camera::Camera*> all;
+  for (const auto& c : cameras_) all.push_back(c.get());
+  return sum_counters(all);
 }
 
 }  // namespace dartcatch::tools

@@ -20,7 +20,37 @@
 
 namespace dartcatch::tools {
 
-class LiveSimCell {
+// What `dartcatch run` needs of a cell: cameras for the pipeline, their models, the setpoint
+// sink (the simulated robot) and the accounting. The simulated cell (below) and the GigE cell
+// (live_gige_cell.hpp: Aravis cameras, real or simulated) are the two.
+class LiveCell {
+ public:
+  virtual ~LiveCell() = default;
+  virtual std::vector<camera::Camera*> cameras() = 0;
+  virtual std::size_t camera_count() const = 0;
+  virtual std::vector<CameraModel> camera_models() const = 0;
+  virtual setpoint::InProcessSink& sink() = 0;
+  virtual sim::SimRobotThread& robot() = 0;
+  virtual const std::vector<sim::Throw>& throws() const = 0;
+  virtual std::int64_t epoch_ns() const = 0;
+  virtual int throws_landed_by(std::int64_t now_ns) const = 0;
+  virtual camera::CameraCounters camera_counters() const = 0;
+  virtual std::uint64_t camera_frames_finished() const = 0;
+  virtual std::vector<std::string> take_warnings() = 0;
+  // One line for `dartcatch run`'s start message.
+  virtual std::string description() const = 0;
+  // The cameras' own counters in words, for the end of the run (empty: nothing beyond the summary).
+  virtual std::vector<std::string> camera_report() const { return {}; }
+};
+
+// The throws a run of this configuration gets (sim.throws, or as many as its duration holds).
+int throws_for_run(const RunConfig& config);
+camera::CameraCounters sum_counters(const std::vector<camera::Camera*>& cameras);
+
+// A cell from the configuration's `cameras` key: "sim" or "aravis"/"aravis-fake".
+Result<std::unique_ptr<LiveCell>> make_live_cell(const RunConfig& config, std::int64_t start_margin_ns);
+
+class LiveSimCell final : public LiveCell {
  public:
   // Scene time 0 (the first trigger) is `start_margin_ns` after the cell is built — after the
   // slow part (painting the backgrounds), so the cameras never start behind their triggers.
@@ -28,22 +58,23 @@ class LiveSimCell {
   // scene holds the throws that land within it.
   LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns);
 
-  std::vector<camera::Camera*> cameras();
-  std::size_t camera_count() const { return cameras_.size(); }
-  std::vector<CameraModel> camera_models() const;
-  setpoint::InProcessSink& sink() { return sink_; }
-  sim::SimRobotThread& robot() { return *robot_; }
-  const std::vector<sim::Throw>& throws() const { return throws_; }
-  std::int64_t epoch_ns() const { return epoch_ns_; }
+  std::vector<camera::Camera*> cameras() override;
+  std::size_t camera_count() const override { return cameras_.size(); }
+  std::vector<CameraModel> camera_models() const override;
+  setpoint::InProcessSink& sink() override { return sink_; }
+  sim::SimRobotThread& robot() override { return *robot_; }
+  const std::vector<sim::Throw>& throws() const override { return throws_; }
+  std::int64_t epoch_ns() const override { return epoch_ns_; }
   // Throws whose impact time lies before host time `now_ns`.
-  int throws_landed_by(std::int64_t now_ns) const;
-  camera::CameraCounters camera_counters() const;  // summed over the cameras
+  int throws_landed_by(std::int64_t now_ns) const override;
+  camera::CameraCounters camera_counters() const override;  // summed over the cameras
   // Camera frames whose trigger the sensors have finished with (delivered, dropped or lost),
   // summed over the cameras: what the accounting must add up to.
-  std::uint64_t camera_frames_finished() const;
+  std::uint64_t camera_frames_finished() const override;
   // What the cell's own threads (sensors, robot) could not set up as configured (real-time
   // priority, CPUs), since the last call. They report when they start, so ask again later.
-  std::vector<std::string> take_warnings();
+  std::vector<std::string> take_warnings() override;
+  std::string description() const override;
 
  private:
   sim::SceneConfig scene_;

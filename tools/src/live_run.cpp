@@ -35,7 +35,7 @@ void say(const std::function<void(const std::string&)>& to, const std::string& w
   if (to) to(what);
 }
 
-RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::LivePipeline& live,
+RunSummary summarise_run(double seconds, const LiveCell& cell, const rt::LivePipeline& live,
                          const std::vector<sim::ThrowOutcome>& outcomes, bool allocations_counted,
                          std::uint64_t allocations) {
   const camera::CameraCounters cams = cell.camera_counters();
@@ -89,7 +89,10 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   if (auto valid = validate_run_config(config); !valid) return std::unexpected(valid.error());
   for (const std::string& w : rt::lock_and_prefault_memory(512 * 1024, 64 << 20).warnings) say(hooks.warning, w);
 
-  LiveSimCell cell(config, kStartMarginNs);
+  auto made = make_live_cell(config, kStartMarginNs);
+  if (!made) return std::unexpected(made.error());
+  LiveCell& cell = **made;
+  for (const std::string& w : cell.take_warnings()) say(hooks.warning, w);
   const std::int64_t epoch = cell.epoch_ns();
   auto pipeline = rt::LivePipeline::create(config.pipeline, cell.cameras(), cell.camera_models(), cell.sink());
   if (!pipeline) return std::unexpected(pipeline.error());
@@ -101,9 +104,7 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
     live.stop();
     return fail("simulated robot: " + robot.error().message);
   }
-  say(hooks.started, "simulated stereo cell: " + std::to_string(cell.camera_count()) + " cameras at " +
-                         std::to_string(static_cast<int>(config.sim.scene.fps)) + " fps, " +
-                         std::to_string(cell.throws().size()) + " throws scheduled, " +
+  say(hooks.started, cell.description() + ", " + std::to_string(cell.throws().size()) + " throws scheduled, " +
                          (config.duration_s > 0 ? "for " + std::to_string(config.duration_s) + " s"
                                                 : std::string("until SIGINT/SIGTERM")));
 
@@ -137,6 +138,8 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   const std::uint64_t allocations = rt::hot_path::allocations() - allocations_at_warmup;
   LiveRunResult result;
   result.outcomes = cell.robot().outcomes();
+  for (const std::string& w : cell.take_warnings()) say(hooks.warning, w);
+  result.camera_report = cell.camera_report();
   result.summary = summarise_run(1e-9 * static_cast<double>(stopped_at - epoch), cell, live, result.outcomes,
                                  rt::hot_path::counting_enabled() && warmed_up, allocations);
   return result;

@@ -1,6 +1,9 @@
 #include "run_config_keys.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <initializer_list>
 #include <cmath>
 #include <limits>
 #include <string_view>
@@ -371,9 +374,33 @@ void roi_side(const std::string& name, Get get) {
 }
 
 Message cameras_problem(const std::string& value) {
-  if (value == "sim") return std::nullopt;
-  return "cameras: only \"sim\" (the simulated cameras) is available; got '" + value +
-         "' (real cameras need the Aravis backend, which is issue 6 work and not done yet)";
+  if (value == "sim" || value == "aravis" || value == "aravis-fake") return std::nullopt;
+  return "cameras: must be \"sim\" (the simulated cameras), \"aravis\" (GigE/USB3 Vision cameras named by "
+         "aravis.camera0/camera1) or \"aravis-fake\" (two simulated GigE cameras serving the simulated scene); got '" +
+         value + "'";
+}
+
+Message aravis_id_problem(const std::string& name, const std::string& value) {
+  if (!value.empty()) return std::nullopt;
+  return name + ": must name the camera (device id, serial number or IP address; `dartcatch cameras` lists them)";
+}
+
+Message one_of(const std::string& name, const std::string& value, std::initializer_list<const char*> choices) {
+  std::string list;
+  for (const char* c : choices) {
+    if (value == c) return std::nullopt;
+    list += (list.empty() ? "" : ", ") + std::string(c);
+  }
+  return name + ": must be one of " + list + "; got '" + value + "'";
+}
+
+Message feature_name_problem(const std::string& name, const std::string& value, bool may_be_empty) {
+  if (value.empty() && may_be_empty) return std::nullopt;
+  const bool ok = !value.empty() && value.size() <= 64 &&
+                  std::all_of(value.begin(), value.end(), [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)); });
+  if (ok) return std::nullopt;
+  return name + ": must be a GenICam enumeration entry (letters and digits" + (may_be_empty ? ", or \"\" to leave it" : "") +
+         "); got '" + value + "'";
 }
 
 Message setpoints_problem(const std::string& value) {
@@ -416,6 +443,25 @@ void build_specs() {
   integer("sim.exposure_ns", FIELD(sim.scene.exposure_ns), 1, 100'000'000);
   real("sim.link_bits_per_s", FIELD(sim.link_bits_per_s), positive(1e12));
   thread("sim.sensor_thread", FIELD(sim.sensor_thread));
+
+  text("aravis.camera0", FIELD(aravis.camera0), [](const std::string& v) { return aravis_id_problem("aravis.camera0", v); });
+  text("aravis.camera1", FIELD(aravis.camera1), [](const std::string& v) { return aravis_id_problem("aravis.camera1", v); });
+  text("aravis.pixel_format", FIELD(aravis.pixel_format), [](const std::string& v) {
+    return one_of("aravis.pixel_format", v, {"BayerRG8", "BayerGR8", "BayerGB8", "BayerBG8"});
+  });
+  real("aravis.exposure_us", FIELD(aravis.exposure_us), positive(1e7));
+  real("aravis.gain", FIELD(aravis.gain), closed(0.0, 1e6));
+  integer("aravis.packet_size", FIELD(aravis.packet_size), 0, 65535);
+  real("aravis.frame_rate", FIELD(aravis.frame_rate), closed(0.0, 1e5));
+  text("aravis.trigger_source", FIELD(aravis.trigger_source),
+       [](const std::string& v) { return feature_name_problem("aravis.trigger_source", v, false); });
+  text("aravis.trigger_activation", FIELD(aravis.trigger_activation),
+       [](const std::string& v) { return feature_name_problem("aravis.trigger_activation", v, true); });
+  text("aravis.clock", FIELD(aravis.clock), [](const std::string& v) { return one_of("aravis.clock", v, {"own", "host_realtime"}); });
+  integer("aravis.socket_buffer_bytes", FIELD(aravis.socket_buffer_bytes), 0, 1 << 30);
+  milliseconds("aravis.frame_retention_ms", FIELD(aravis.frame_retention_ns), closed(1.0, 10000.0));
+  milliseconds("aravis.reconnect_interval_ms", FIELD(aravis.reconnect_interval_ns), closed(10.0, 60000.0));
+  thread("aravis.stream_thread", FIELD(aravis.stream_thread));
 
   real("robot.max_accel_g", FIELD(robot.max_accel_mps2), positive(100.0), sim::kGravity);
   real("robot.max_speed_mps", FIELD(robot.max_speed_mps), positive(50.0));

@@ -23,6 +23,7 @@ struct LiveRunHooks {
 struct LiveRunResult {
   RunSummary summary;
   std::vector<sim::ThrowOutcome> outcomes;
+  std::vector<std::string> camera_report;  // the cameras' own counters in words (GigE cameras)
 };
 
 Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hooks = {});

@@ -32,11 +32,32 @@ struct SimCellConfig {
   }
 };
 
+// `cameras: aravis` (GigE Vision / USB3 Vision cameras through Aravis) and `cameras:
+// aravis-fake` (two simulated GigE cameras serving the simulated scene, on 127.0.0.1 and
+// 127.0.0.2 in a private network namespace): docs/cameras.md.
+struct AravisRunConfig {
+  std::string camera0 = "127.0.0.1";  // device id, serial number or IP address
+  std::string camera1 = "127.0.0.2";
+  std::string pixel_format = "BayerRG8";
+  double exposure_us = 1000.0;
+  double gain = 0.0;
+  int packet_size = 8000;     // GevSCPSPacketSize, bytes; 0: leave as the camera has it
+  double frame_rate = 0.0;    // AcquisitionFrameRate; 0: leave (triggered cameras)
+  std::string trigger_source = "Line0";          // Line0, Line1, ... or Software (the driver fires at sim.fps)
+  std::string trigger_activation = "RisingEdge";  // "": leave as the camera has it
+  std::string clock = "own";  // "own" (learnt from arrivals and triggers) or "host_realtime" (PTP-synchronised)
+  int socket_buffer_bytes = 4 << 20;
+  std::int64_t frame_retention_ns = 30'000'000;
+  std::int64_t reconnect_interval_ns = 500'000'000;
+  rt::ThreadPlacement stream_thread{"arv-stream", 86, {}};  // Aravis's receive thread, runs the frame handler
+};
+
 struct RunConfig {
-  std::string cameras = "sim";        // "sim" (the Aravis backend comes with issue 6)
+  std::string cameras = "sim";        // "sim", "aravis" or "aravis-fake"
   std::string setpoints = "sim-robot";  // "sim-robot" (the CAN sink comes with issue 7)
   double duration_s = 0.0;            // 0: until SIGINT/SIGTERM
   SimCellConfig sim;
+  AravisRunConfig aravis;
   sim::RobotConfig robot;
   rt::ThreadPlacement robot_thread{"dc-robot", 0, {}};
   rt::LivePipelineConfig pipeline;
