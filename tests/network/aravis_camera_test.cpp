@@ -11,6 +11,7 @@
 #include <set>
 #include <thread>
 
+#include "dartcatch/drivers/aravis/camera_survey.hpp"
 #include "gige_test_cell.hpp"
 
 namespace dartcatch::test {
@@ -321,6 +322,62 @@ TEST(AravisCamera, WrongIdMissingFeatureAndOutOfRangeValueAreClearErrors) {
     EXPECT_NE(opened.error().message.find("TriggerSelector"), std::string::npos) << opened.error().message;
     EXPECT_NE(opened.error().message.find("not available"), std::string::npos) << opened.error().message;
   }
+}
+
+const aravis::FeatureCheck* feature(const aravis::CameraSurvey& s, const std::string& name) {
+  for (const auto& f : s.features) {
+    if (f.feature == name) return &f;
+  }
+  return nullptr;
+}
+
+TEST(CameraSurvey, NamesModelSerialAddressAndTheFeaturesThePipelineNeeds) {
+  GigeTestCell cell(100.0);
+  cell.start_fakes();
+  for (int c = 0; c < 2; ++c) {
+    const std::string address = c == 0 ? "127.0.0.1" : "127.0.0.2";
+    const auto found = aravis::survey_cameras(address);
+    ASSERT_EQ(found.size(), 1u);
+    const aravis::CameraSurvey& s = found[0];
+    EXPECT_TRUE(s.opened) << s.open_error;
+    EXPECT_EQ(s.serial, "DC" + std::to_string(c));
+    EXPECT_EQ(s.model, "Fake");
+    EXPECT_EQ(s.protocol, "GigEVision");
+    EXPECT_EQ(s.address, address);
+    EXPECT_TRUE(s.usable());
+    const auto* source = feature(s, "TriggerSource");
+    ASSERT_NE(source, nullptr);
+    EXPECT_TRUE(source->present);
+    EXPECT_NE(source->detail.find("Line0"), std::string::npos) << source->detail;
+    const auto* exposure = feature(s, "ExposureTime|ExposureTimeAbs");
+    ASSERT_NE(exposure, nullptr);
+    EXPECT_EQ(exposure->detail, "ExposureTimeAbs");
+  }
+  // A camera without TriggerSelector: listed, the feature marked missing, not usable.
+  std::string xml = aravis::FakeGigeCamera::builtin_genicam_xml();
+  for (std::size_t at = xml.find("TriggerSelector"); at != std::string::npos; at = xml.find("TriggerSelector", at)) {
+    xml.replace(at, 15, "TriggerSelectoX");
+  }
+  const std::string file = ::testing::TempDir() + "/survey-no-trigger-selector.xml";
+  std::ofstream(file) << xml;
+  cell.fakes[1]->stop();
+  aravis::FakeGigeConfig f = cell.fakes[1]->config();
+  f.genicam_xml = file;
+  aravis::FakeGigeCamera odd(*cell.renderer, cell.throws, *cell.clock, cell.scene, f);
+  ASSERT_TRUE(odd.start().has_value());
+  const auto found = aravis::survey_cameras("127.0.0.2");
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_TRUE(found[0].opened);
+  const auto* selector = feature(found[0], "TriggerSelector");
+  ASSERT_NE(selector, nullptr);
+  EXPECT_FALSE(selector->present);
+  EXPECT_TRUE(selector->required);
+  EXPECT_FALSE(found[0].usable());
+  // A camera that is not there: not opened, the reason given.
+  const auto none = aravis::survey_cameras("127.0.0.9");
+  ASSERT_EQ(none.size(), 1u);
+  EXPECT_FALSE(none[0].opened);
+  EXPECT_NE(none[0].open_error.find("127.0.0.9"), std::string::npos) << none[0].open_error;
 }
 
 class Recorder final : public camera::FrameHandler {

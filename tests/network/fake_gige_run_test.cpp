@@ -53,5 +53,22 @@ TEST(FakeGigeRun, TracksEveryThrowOverGigEVisionForTenSeconds) {
   EXPECT_NE(output.find("camera cam1 ("), std::string::npos);
 }
 
+TEST(FakeGigeCameras, CamerasCommandListsBothSimulatedCamerasWithTheirFeatures) {
+  const std::string command = std::string(DARTCATCH_BINARY) + " cameras --fake 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  const int status = pclose(pipe);
+  std::printf("%s", output.c_str());
+  EXPECT_EQ(status, 0) << output;
+  for (const char* want : {"Aravis-Fake-DC0", "serial DC0, address 127.0.0.1", "Aravis-Fake-DC1",
+                           "serial DC1, address 127.0.0.2", "2 camera(s) found, 2 usable"}) {
+    EXPECT_NE(output.find(want), std::string::npos) << want;
+  }
+  EXPECT_EQ(output.find("MISSING"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace dartcatch::test

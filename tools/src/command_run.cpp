@@ -1,5 +1,6 @@
 // dartcatch run: the appliance, live. With no configuration: the simulated stereo cell (two
 // simulated cameras on a simulated trigger line, the simulated robot) — the embedded default.
+#include <algorithm>
 #include <signal.h>
 #include <unistd.h>
 
@@ -82,6 +83,14 @@ int run_run(Args args) {
     return 1;
   }
   std::fputs(format_summary(result->summary).c_str(), stdout);
+  if (!result->outcomes.empty()) {
+    // How near the board got to each tip: the end-to-end accuracy (docs/cameras.md compares cells by it).
+    std::vector<double> miss;
+    for (const auto& o : result->outcomes) miss.push_back(o.miss_m * 1000.0);
+    std::sort(miss.begin(), miss.end());
+    std::printf("board miss (tip to board centre at impact, mm): median %.1f, p90 %.1f, max %.1f over %zu throws\n",
+                miss[miss.size() / 2], miss[std::min(miss.size() - 1, miss.size() * 9 / 10)], miss.back(), miss.size());
+  }
   for (const std::string& line : result->camera_report) std::printf("camera %s\n", line.c_str());
   if (!summary_json.empty()) {
     if (auto w = write_summary_json(summary_json, result->summary); !w) {
