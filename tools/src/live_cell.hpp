@@ -39,6 +39,11 @@ class LiveCell {
   virtual std::vector<std::string> take_warnings() = 0;
   // One line for `dartcatch run`'s start message.
   virtual std::string description() const = 0;
+  // For recordings (`dartcatch record`): the cameras' calibrations, the host time of trigger
+  // `seq` (-1: the host does not know the trigger line's times), the exposure.
+  virtual std::vector<CameraCalibration> calibrations() const = 0;
+  virtual std::int64_t trigger_ns(std::int64_t seq) const = 0;
+  virtual std::int64_t exposure_ns() const = 0;
   // The cameras' own counters in words, for the end of the run (empty: nothing beyond the summary).
   virtual std::vector<std::string> camera_report() const { return {}; }
 };
@@ -75,6 +80,9 @@ class LiveSimCell final : public LiveCell {
   // priority, CPUs), since the last call. They report when they start, so ask again later.
   std::vector<std::string> take_warnings() override;
   std::string description() const override;
+  std::vector<CameraCalibration> calibrations() const override { return rig_; }
+  std::int64_t trigger_ns(std::int64_t seq) const override { return clock_->trigger_ns(seq); }
+  std::int64_t exposure_ns() const override { return scene_.exposure_ns; }
 
  private:
   sim::SceneConfig scene_;

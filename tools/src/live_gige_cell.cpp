@@ -40,6 +40,8 @@ Result<std::unique_ptr<LiveGigeCell>> LiveGigeCell::create(const RunConfig& conf
   c.epoch_ns_ = rt::monotonic_ns() + start_margin_ns + kOpenMarginNs;
   c.clock_ = std::make_unique<sim::TriggerClock>(c.scene_, c.epoch_ns_);
   c.timeline_ = std::make_unique<sim::ClockTimeline>(*c.clock_);
+  c.timeline_known_ = c.fake_ || a.trigger_source == "Software";
+  c.exposure_ns_ = c.fake_ ? c.scene_.exposure_ns : static_cast<std::int64_t>(a.exposure_us * 1000.0);
 
   c.ids_ = {a.camera0, a.camera1};
   const std::vector<std::string>& ids = c.ids_;
@@ -154,6 +156,8 @@ std::uint64_t LiveGigeCell::camera_frames_finished() const {
   }
   return n;
 }
+
+std::int64_t LiveGigeCell::trigger_ns(std::int64_t seq) const { return timeline_known_ ? clock_->trigger_ns(seq) : -1; }
 
 std::string LiveGigeCell::description() const {
   std::string what = fake_ ? "simulated GigE cell: 2 simulated GigE Vision cameras (127.0.0.1, 127.0.0.2, private network "

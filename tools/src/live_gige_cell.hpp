@@ -38,6 +38,10 @@ class LiveGigeCell final : public LiveCell {
   std::vector<std::string> take_warnings() override;
   std::string description() const override;
   std::vector<std::string> camera_report() const override;
+  std::vector<CameraCalibration> calibrations() const override { return rig_; }
+  // aravis-fake and Software triggers: the trigger clock's; a real camera's hardware line: -1.
+  std::int64_t trigger_ns(std::int64_t seq) const override;
+  std::int64_t exposure_ns() const override { return exposure_ns_; }
 
  private:
   LiveGigeCell() = default;
@@ -46,6 +50,8 @@ class LiveGigeCell final : public LiveCell {
   bool fake_ = false;
   std::string trigger_source_;
   std::vector<std::string> ids_;
+  bool timeline_known_ = false;
+  std::int64_t exposure_ns_ = 0;
   sim::SceneConfig scene_;
   sim::DartGeometry geometry_;
   std::vector<CameraCalibration> rig_;

@@ -15,6 +15,7 @@ constexpr const char* kUsage =
     "commands:\n"
     "  run      the appliance, live (default: the simulated stereo cell and robot)\n"
     "  cameras  list the GigE/USB3 Vision cameras found and the features the pipeline needs\n"
+    "  record   record the configured cameras and their triggers into a recording\n"
     "  demo     simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
     "  sim      render a simulated stereo dart cell into a recording\n"
     "  replay   run the detector and tracker over a recording, write hit predictions\n"
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   const Args rest(args.data() + 1, args.size() - 1);
   if (command == "run") return run_run(rest);
   if (command == "cameras") return run_cameras(rest);
+  if (command == "record") return run_record(rest);
   if (command == "demo") return run_demo(rest);
   if (command == "sim") return run_sim(rest);
   if (command == "replay") return run_replay(rest);

@@ -47,7 +47,9 @@ void AravisCamera::State::on_buffer_done(ArvBuffer*) {
     if (has_image_leader(b)) {
       gint x = 0, y = 0, w = 0, h = 0;
       arv_buffer_get_image_region(b, &x, &y, &w, &h);
-      f.window = SensorWindow{x - origin_x, y - origin_y, w, h};
+      // A leader without a region (seen on frames the simulator cut short): the applied window.
+      f.window = w > 0 && h > 0 ? SensorWindow{x - origin_x, y - origin_y, w, h}
+                                : detail::unpack(window_applied.load(std::memory_order_acquire));
       const auto camera_ns = static_cast<std::int64_t>(static_cast<double>(arv_buffer_get_timestamp(b)) * ns_per_tick);
       m = config.clock == CameraClock::host_realtime
               ? mapper.map_synchronised(camera_ns, detail::monotonic_minus_realtime_ns(), arrival)

@@ -14,5 +14,6 @@ int run_eval(Args args);
 int run_demo(Args args);
 int run_run(Args args);
 int run_cameras(Args args);
+int run_record(Args args);
 
 }  // namespace dartcatch::tools
