@@ -7,15 +7,28 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
+
+#include "dartcatch/drivers/recording.hpp"
 
 namespace dartcatch::test {
 namespace {
 
 namespace fs = std::filesystem;
 const fs::path kSourceRoot = fs::path(__FILE__).parent_path().parent_path().parent_path();
+
+std::string run_command(const std::string& command, int* status) {
+  std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return "popen failed";
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  *status = pclose(pipe);
+  return output;
+}
 
 long long json_number(const std::string& json, const std::string& key) {
   std::smatch m;
@@ -68,6 +81,53 @@ TEST(FakeGigeCameras, CamerasCommandListsBothSimulatedCamerasWithTheirFeatures) 
     EXPECT_NE(output.find(want), std::string::npos) << want;
   }
   EXPECT_EQ(output.find("MISSING"), std::string::npos);
+}
+
+// Recorded over GigE and from the simulated cameras, the same scene is the same recording:
+// triggers, frames (pixels bit-exact where complete) and truth.
+TEST(FakeGigeRecord, RecordingOverGigEEqualsTheSimulatedCamerasRecordingOfTheSameScene) {
+  const fs::path tmp = ::testing::TempDir();
+  const fs::path gige = tmp / "record-gige", simulated = tmp / "record-sim", sim_config = tmp / "record-sim.yaml";
+  fs::remove_all(gige);
+  fs::remove_all(simulated);
+  std::ofstream(sim_config) << "cameras: sim\n";
+  int status = 0;
+  const std::string base = std::string(DARTCATCH_BINARY) + " record --duration 2 --config ";
+  const std::string out_gige = run_command(base + (kSourceRoot / "deploy/examples/fake-gige.yaml").string() +
+                                               " --out " + gige.string(), &status);
+  std::printf("%s", out_gige.c_str());
+  ASSERT_EQ(status, 0) << out_gige;
+  const std::string out_sim = run_command(base + sim_config.string() + " --out " + simulated.string(), &status);
+  ASSERT_EQ(status, 0) << out_sim;
+
+  auto a = read_recording(gige);
+  auto b = read_recording(simulated);
+  ASSERT_TRUE(a.has_value()) << a.error().message;
+  ASSERT_TRUE(b.has_value()) << b.error().message;
+  ASSERT_EQ(a->cameras.size(), 2u);
+  EXPECT_EQ(a->triggers.size(), 200u);
+  ASSERT_EQ(a->triggers.size(), b->triggers.size());
+  for (std::size_t i = 0; i < a->triggers.size(); ++i) EXPECT_EQ(a->triggers[i].t_ns, b->triggers[i].t_ns);
+  EXPECT_EQ(a->truth.size(), b->truth.size());
+  for (std::size_t c = 0; c < 2; ++c) {
+    std::map<std::int64_t, const FrameRow*> sim_rows;
+    for (const FrameRow& r : b->cameras[c].frames) sim_rows[r.seq] = &r;
+    int same = 0, complete = 0;
+    for (const FrameRow& r : a->cameras[c].frames) {
+      if (r.status != FrameStatus::ok) continue;
+      ++complete;
+      const auto found = sim_rows.find(r.seq);
+      ASSERT_NE(found, sim_rows.end()) << "seq " << r.seq;
+      // The exposure the driver mapped from the camera's clock: the simulated camera's, within µs.
+      EXPECT_NEAR(static_cast<double>(r.t_ns), static_cast<double>(found->second->t_ns), 100'000.0) << "seq " << r.seq;
+      auto pa = load_frame(gige, a->cameras[c], r);
+      auto pb = load_frame(simulated, b->cameras[c], *found->second);
+      ASSERT_TRUE(pa && pb);
+      same += pa->pixels == pb->pixels ? 1 : 0;
+    }
+    EXPECT_GE(complete, 190) << "cam" << c;
+    EXPECT_EQ(same, complete) << "cam" << c;
+  }
 }
 
 }  // namespace
