@@ -181,7 +181,8 @@ std::vector<std::string> LiveGigeCell::camera_report() const {
                        count(h.status_timeout) + ", other " + count(h.status_other) + ", unplaced " + count(h.unplaced) +
                        "), lost by the camera " + count(k.sensor_drops) + ", no buffer " + count(k.underruns) +
                        ", discarded at stop " + count(k.discarded_at_stop) + "; stream: missing packets " +
-                       count(h.missing_packets) + ", resent " + count(h.resent_packets) + "; control lost " +
+                       count(h.missing_packets) + ", resent " + count(h.resent_packets) + ", packets without a buffer " +
+                       count(h.underrun_packets) + "; control lost " +
                        count(h.control_lost) + ", reconnects " + count(h.reconnects);
     if (fake_) {
       const aravis::FakeLineCounters l = fakes_[i]->line_counters();

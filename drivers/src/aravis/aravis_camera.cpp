@@ -221,6 +221,7 @@ AravisHealth AravisCamera::health() const {
   h.status_timeout = s.status_timeout.load();
   h.status_other = s.status_other.load();
   h.unplaced = s.frames_unplaced.load();
+  h.underrun_packets = s.underrun_packets.load();
   h.triggers_sent = s.triggers_sent.load();
   h.triggers_skipped = s.triggers_skipped.load();
   h.timestamps_locked = s.timestamps_locked.load();

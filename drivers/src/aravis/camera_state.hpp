@@ -85,7 +85,7 @@ struct AravisCamera::State {
   std::int64_t last_sequence = -1;
   std::uint64_t underruns_at_last_frame = 0;
 
-  std::atomic<std::uint64_t> frames{0}, incomplete{0}, underruns{0}, sensor_drops{0}, window_changes{0},
+  std::atomic<std::uint64_t> frames{0}, incomplete{0}, underruns{0}, underrun_packets{0}, sensor_drops{0}, window_changes{0},
       discarded{0}, status_missing_packets{0}, status_timeout{0}, status_other{0}, control_lost_count{0},
       reconnects{0}, triggers_sent{0}, triggers_skipped{0}, frames_unplaced{0};
   // Stream statistics of closed streams, plus the open one's when it closes.

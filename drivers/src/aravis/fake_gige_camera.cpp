@@ -67,6 +67,9 @@ struct FakeGigeCamera::Impl {
   std::atomic<bool> line_stop{false};
   sim::detail::SpscQueue<std::int64_t> line_pending{16};  // pulses not yet exposed, oldest first
   std::atomic<bool> line_pressed{false};                   // TriggerSource is Software because of pulses
+  // Pulses before this sequence were made stale by an acquisition stop. Only the render pops
+  // the queue (one consumer), so the line thread marks them instead of draining.
+  std::atomic<std::int64_t> line_stale_before{0};
   std::atomic<std::uint64_t> line_pulses{0}, line_overlaps{0};
   mutable std::mutex log_mutex;
   std::vector<RenderedFrame> log = std::vector<RenderedFrame>(4096);
@@ -84,7 +87,8 @@ struct FakeGigeCamera::Impl {
       make_realtime(config.thread_priority);
     }
     ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);
-    const std::int64_t pulsed = line_pending.pop().value_or(-1);
+    std::int64_t pulsed = line_pending.pop().value_or(-1);
+    while (pulsed >= 0 && pulsed < line_stale_before.load()) pulsed = line_pending.pop().value_or(-1);
     if (line_pressed.load()) {
       if (line_pending.free_slots() < line_pending.capacity()) {
         arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);  // the next one waits
@@ -159,10 +163,9 @@ struct FakeGigeCamera::Impl {
         arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
       } else if (acquiring == 0 && line_pending.free_slots() < line_pending.capacity()) {
         // Acquisition stopped before these pulses were exposed: no frames for them, after a
-        // restart either. (The simulator's thread only takes pulses while acquiring.)
+        // restart either.
+        line_stale_before.store(seq);
         arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 0);
-        while (line_pending.pop()) {
-        }
       }
       ++seq;
     }
@@ -198,8 +201,10 @@ Result<void> FakeGigeCamera::start() {
   arv_fake_camera_set_trigger_frequency(fake, config_.trigger_poll_hz);
   set_lost_packet_ratio(config_.lost_packet_ratio);
   impl_->simulator_thread_tuned = false;  // a new simulator thread
+  // No consumer yet: a new simulator takes no trigger before acquisition starts.
   while (impl_->line_pending.pop()) {
   }
+  impl_->line_stale_before.store(0);
   impl_->line_pressed.store(false);
   impl_->line_stop.store(false);
   impl_->line = std::thread([impl = impl_.get()] { impl->line_loop(); });

@@ -81,15 +81,15 @@ void AravisCamera::State::on_buffer_done(ArvBuffer*) {
       status_other.fetch_add(1, std::memory_order_relaxed);
     }
 
-    // Triggers between the last frame and this one that no buffer shortage explains were lost
-    // by the camera (or on the wire, whole).
+    // Triggers between the last frame and this one: lost for want of a buffer when Aravis met
+    // packets with no buffer to put them in meanwhile (its underrun statistic counts packets,
+    // not frames), otherwise lost by the camera (or on the wire, whole).
     guint64 completed = 0, failures = 0, under = 0;
     arv_stream_get_statistics(stream, &completed, &failures, &under);
-    underruns.store(underruns_base.load(std::memory_order_relaxed) + under, std::memory_order_relaxed);
+    underrun_packets.store(underruns_base.load(std::memory_order_relaxed) + under, std::memory_order_relaxed);
     if (last_sequence >= 0 && f.trigger_sequence > last_sequence + 1) {
       const auto gap = static_cast<std::uint64_t>(f.trigger_sequence - last_sequence - 1);
-      const std::uint64_t short_of_buffers = under - std::min<std::uint64_t>(under, underruns_at_last_frame);
-      if (gap > short_of_buffers) sensor_drops.fetch_add(gap - short_of_buffers, std::memory_order_relaxed);
+      (under > underruns_at_last_frame ? underruns : sensor_drops).fetch_add(gap, std::memory_order_relaxed);
     }
     underruns_at_last_frame = under;
     last_sequence = std::max(last_sequence, f.trigger_sequence);

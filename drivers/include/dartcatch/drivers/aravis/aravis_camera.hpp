@@ -81,6 +81,7 @@ struct AravisHealth {
   std::uint64_t status_other = 0;
   std::uint64_t unplaced = 0;          // delivered incomplete: trigger not yet pinned (after a start)
   std::uint64_t resent_packets = 0;
+  std::uint64_t underrun_packets = 0;  // Aravis's underrun statistic: packets that found no buffer
   std::uint64_t triggers_sent = 0;     // Software trigger only
   std::uint64_t triggers_skipped = 0;  // while the camera was away
   bool timestamps_locked = false;      // offset pinned by trigger times
