@@ -31,6 +31,7 @@ struct Tally {
   int frames = 0, complete = 0, incomplete = 0, bit_exact = 0;
   std::int64_t last_seq = -1;
   bool seq_increasing = true;
+  std::int64_t first_repeat = -1;  // for the message
   std::set<std::int64_t> seqs;
 };
 
@@ -72,7 +73,10 @@ Tally stream(GigeTestCell& cell, int camera_index, AravisCamera& cam, TestPool& 
     ++t.frames;
     EXPECT_LT(f->buffer_id, pool.slots());
     if (f->status == camera::FrameStatus::complete) {
-      if (f->trigger_sequence <= t.last_seq) t.seq_increasing = false;
+      if (f->trigger_sequence <= t.last_seq && t.seq_increasing) {
+        t.seq_increasing = false;
+        t.first_repeat = f->trigger_sequence;
+      }
       t.last_seq = f->trigger_sequence;
     }
     t.seqs.insert(f->trigger_sequence);
@@ -131,7 +135,7 @@ TEST(AravisCamera, StreamsFiveHundredBitExactFramesPerCameraFromBothSimulators) 
   for (const Tally* t : std::initializer_list<const Tally*>{&t0, &t1}) {
     EXPECT_GE(t->complete, 500);
     EXPECT_EQ(t->bit_exact, t->complete);
-    EXPECT_TRUE(t->seq_increasing);
+    EXPECT_TRUE(t->seq_increasing) << "sequence " << t->first_repeat << " came after a later one or again";
   }
   // The same triggers on both cameras: what the pipeline pairs by. Counted where both were
   // streaming (each simulator notices AcquisitionStart up to 100 ms late, on its own).

@@ -67,6 +67,7 @@ struct FakeGigeCamera::Impl {
   std::atomic<bool> line_stop{false};
   sim::detail::SpscQueue<std::int64_t> line_pending{16};  // pulses not yet exposed, oldest first
   std::atomic<bool> line_pressed{false};                   // TriggerSource is Software because of pulses
+  std::atomic<bool> line_press_out{false};                 // the software-trigger register is set, not yet taken
   // Pulses before this sequence were made stale by an acquisition stop. Only the render pops
   // the queue (one consumer), so the line thread marks them instead of draining.
   std::atomic<std::int64_t> line_stale_before{0};
@@ -87,21 +88,18 @@ struct FakeGigeCamera::Impl {
       make_realtime(config.thread_priority);
     }
     ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);
+    // Line0: this frame took the outstanding press; the press for the next waiting pulse is
+    // made exactly once, here or by the line thread, whichever comes second (press_out).
+    if (line_pressed.load()) line_press_out.store(false);
     std::int64_t pulsed = line_pending.pop().value_or(-1);
     while (pulsed >= 0 && pulsed < line_stale_before.load()) pulsed = line_pending.pop().value_or(-1);
     if (line_pressed.load()) {
-      if (line_pending.free_slots() < line_pending.capacity()) {
-        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);  // the next one waits
-      } else {
+      if (line_pending.free_slots() == line_pending.capacity()) {
         line_pressed.store(false);
         arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceLine0);
-        // A pulse that came in between must not wait for the one after it.
-        if (line_pending.free_slots() < line_pending.capacity()) {
-          line_pressed.store(true);
-          arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceSoftware);
-          arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
-        }
       }
+      // A pulse waiting (or one that came in between) must not wait for the one after it.
+      if (line_pending.free_slots() < line_pending.capacity()) press(fake);
     }
     guint32 x = 0, y = 0, w = 0, h = 0;
     arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_X_OFFSET, &x);
@@ -133,6 +131,14 @@ struct FakeGigeCamera::Impl {
     frames.fetch_add(1, std::memory_order_relaxed);
   }
 
+  // TriggerSource reads Software while pulses wait, and the software-trigger register is set
+  // once per exposure: a second press for the same pulse would give a frame with no pulse.
+  void press(ArvFakeCamera* fake) {
+    line_pressed.store(true);
+    arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceSoftware);
+    if (!line_press_out.exchange(true)) arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
+  }
+
   // The cell's trigger line into Line0: a pulse at each trigger time while the camera is
   // acquiring with TriggerMode On on Line0.
   void line_loop() {
@@ -158,14 +164,13 @@ struct FakeGigeCamera::Impl {
       if (mode == 1 && on_line0 && acquiring != 0) {
         line_pulses.fetch_add(1, std::memory_order_relaxed);
         if (!line_pending.push(seq)) line_overlaps.fetch_add(1, std::memory_order_relaxed);
-        line_pressed.store(true);
-        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, kTriggerSourceSoftware);
-        arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
+        press(fake);
       } else if (acquiring == 0 && line_pending.free_slots() < line_pending.capacity()) {
         // Acquisition stopped before these pulses were exposed: no frames for them, after a
         // restart either.
         line_stale_before.store(seq);
         arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 0);
+        line_press_out.store(false);
       }
       ++seq;
     }
@@ -206,6 +211,7 @@ Result<void> FakeGigeCamera::start() {
   }
   impl_->line_stale_before.store(0);
   impl_->line_pressed.store(false);
+  impl_->line_press_out.store(false);
   impl_->line_stop.store(false);
   impl_->line = std::thread([impl = impl_.get()] { impl->line_loop(); });
   return {};
