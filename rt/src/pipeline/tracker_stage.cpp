@@ -129,6 +129,7 @@ void LivePipeline::State::tracker_loop() {
         sp.sequence = setpoint_sequence++;
         sp.track_id = static_cast<std::uint32_t>(best->track_id);
         sp.trigger_sequence = trigger->trigger_sequence;
+        sp.trigger_ns = trigger->trigger_ns;
         sp.t_impact_ns = best->hit.t_impact_ns;
         sp.x_m = best->hit.xy.x();
         sp.y_m = best->hit.xy.y();

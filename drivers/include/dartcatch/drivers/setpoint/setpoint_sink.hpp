@@ -1,5 +1,5 @@
 #pragma once
-// Where setpoints go: the simulated robot in-process, the CAN bus (issue 7). offer() is called
+// Where setpoints go: the simulated robot in-process, the CAN bus (can/can_sink.hpp). offer() is called
 // on the tracker's real-time thread: it never blocks, allocates or throws. A newer setpoint
 // replaces one still waiting — it never queues behind it.
 #include <atomic>
@@ -31,6 +31,8 @@ class InProcessSink final : public SetpointSink {
   SinkCounters counters() const noexcept override;
   // Consumer side: the newest setpoint not taken yet, if any.
   std::optional<Setpoint> take() noexcept;
+  // A setpoint is waiting that nobody has taken (or replaced) yet.
+  bool pending() const noexcept { return unclaimed_version_.load(std::memory_order_acquire) != 0; }
 
  private:
   // Implementation (setpoint/in_process_sink.cpp): a seqlock over a copy of the setpoint.
