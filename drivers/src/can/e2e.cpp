@@ -14,6 +14,12 @@ std::uint8_t crc_step(std::uint8_t crc, std::uint8_t byte) noexcept {
 }
 }  // namespace
 
+std::uint8_t crc8_sae_j1850(std::span<const std::uint8_t> bytes) noexcept {
+  std::uint8_t crc = 0xFF;
+  for (const std::uint8_t b : bytes) crc = crc_step(crc, b);
+  return static_cast<std::uint8_t>(crc ^ 0xFFU);
+}
+
 std::uint8_t e2e_crc8(std::uint32_t can_id, std::span<const std::uint8_t> payload_after_crc) noexcept {
   std::uint8_t crc = 0xFF;
   crc = crc_step(crc, static_cast<std::uint8_t>(can_id & 0xFFU));

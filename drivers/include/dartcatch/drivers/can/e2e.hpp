@@ -8,6 +8,9 @@
 
 namespace dartcatch::can {
 
+// Plain CRC-8 SAE J1850 of `bytes` (check value of "123456789": 0x4B).
+std::uint8_t crc8_sae_j1850(std::span<const std::uint8_t> bytes) noexcept;
+
 std::uint8_t e2e_crc8(std::uint32_t can_id, std::span<const std::uint8_t> payload_after_crc) noexcept;
 
 // Receiver side of the alive counter: what the counter of a new message says about the ones
