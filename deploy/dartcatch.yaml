@@ -7,7 +7,7 @@
 # checks that it equals the built-in defaults, so it cannot drift from them.
 
 cameras: sim              # camera backend: only "sim" so far (Aravis cameras: issue 6, not done)
-setpoints: sim-robot      # setpoint sink: only "sim-robot" so far (CAN sink: issue 7, not done)
+setpoints: sim-robot      # setpoint sink: sim-robot (in-process simulated robot) | can (section can:)
 duration_s: 0             # stop after this many seconds; 0 = run until SIGINT/SIGTERM
 status_interval_s: 1      # period of the live status line, seconds
 
@@ -40,6 +40,25 @@ robot:
   thread:
     priority: 0                   # 0 = normal scheduler; 1..99 = SCHED_FIFO
     cpus: []                      # [] = any CPU
+
+# The CAN bus, for setpoints: can (docs/can-protocol.md, deploy/dartcatch.dbc). The robot
+# simulator on the other end (dartcatch robot-sim) reads the same section.
+can:
+  interface: can0                 # SocketCAN interface (can0, vcan0, ...)
+  fd: false                       # true: setpoints as 16-byte CAN FD frames (interface MTU 72)
+  setpoint_id: 0x120              # 11-bit identifiers, hex or decimal
+  heartbeat_id: 0x121
+  robot_status_id: 0x140
+  sim_clock_id: 0x1F0             # sent only with cameras: sim (the robot simulator's scene clock)
+  heartbeat_hz: 10
+  robot_status_hz: 50             # robot-sim's status rate
+  robot_timeout_ms: 500           # no robot status this long: heartbeat fault "robot silent"
+  reopen_ms: 1000                 # retry a missing or vanished interface this often
+  resend_ms: 1                    # retry a setpoint the full TX queue refused this often
+  send_buffer_bytes: 0            # SO_SNDBUF; 0 = the kernel's default
+  thread:                         # the sink's service thread dc-can (heartbeat, receive, stamps)
+    priority: 0
+    cpus: []
 
 # Detector workers: which implementation, how many threads, where, and the colour thresholds.
 detector:

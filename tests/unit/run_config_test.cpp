@@ -212,9 +212,15 @@ INSTANTIATE_TEST_SUITE_P(
                   "shm.prefix: must be '/' followed by 1..199 characters without '/', got 'dartcatch'"},
         RangeCase{"pairing:\n  max_wait_ms: -1\n", 2, "pairing.max_wait_ms: must be 0..1000, got -1"},
         RangeCase{"robot:\n  max_accel_g: 0\n", 2, "robot.max_accel_g: must be > 0 and <= 100, got 0"},
-        RangeCase{"setpoints: can\n", 1,
-                  "setpoints: only \"sim-robot\" (the simulated robot) is available; got 'can' (the CAN sink is "
-                  "issue 7 work and not done yet)"},
+        RangeCase{"setpoints: bus\n", 1,
+                  "setpoints: must be \"sim-robot\" (the in-process simulated robot) or \"can\" (the CAN bus, "
+                  "section can:); got 'bus'"},
+        RangeCase{"can:\n  setpoint_id: 0x800\n", 2,
+                  "can.setpoint_id: must be an 11-bit identifier 0x000..0x7FF, got 0x800"},
+        RangeCase{"can:\n  interface: a/b\n", 2,
+                  "can.interface: must be an interface name of 1..15 characters without '/' or blanks, got 'a/b'"},
+        RangeCase{"can:\n  heartbeat_hz: 0\n", 2, "can.heartbeat_hz: must be 0.1..1000, got 0"},
+        RangeCase{"can:\n  heartbeat_id: 288\n", 2, "can.heartbeat_id (0x120) must differ from can.setpoint_id"},
         // Keys no single value shows wrong: the line is the first involved key the file sets.
         RangeCase{"sim:\n  speed_max: 6\n  speed_min: 7\n", 3, "sim.speed_min (7) must not exceed sim.speed_max (6)"},
         RangeCase{"sim:\n  speed_max: 4\n", 2, "sim.speed_min (5) must not exceed sim.speed_max (4)"},
@@ -299,6 +305,12 @@ TEST_F(RunConfigFile, FormatLoadsBackToEqualValues) {
   config.pipeline.roi = {false, 64, 48, 2.5, 4.0, 5};
   config.pipeline.pairing.max_wait_ns = 1'234'567;
   config.pipeline.pool_slots = 32;
+  config.setpoints = "can";
+  config.can.interface = "vcan3";
+  config.can.fd = true;
+  config.can.ids.robot_status = 0x7FF;
+  config.can.resend_ns = 250'000;
+  config.can_thread.priority = 60;
   config.pipeline.shm_prefix = "/dc \"quoted\"";
   ASSERT_TRUE(validate_run_config(config).has_value()) << validate_run_config(config).error().message;
 
@@ -323,6 +335,12 @@ TEST_F(RunConfigFile, FormatLoadsBackToEqualValues) {
   EXPECT_EQ(back.pipeline.pairing.max_wait_ns, config.pipeline.pairing.max_wait_ns);
   EXPECT_EQ(back.pipeline.pool_slots, 32u);
   EXPECT_EQ(back.pipeline.shm_prefix, config.pipeline.shm_prefix);
+  EXPECT_EQ(back.setpoints, "can");
+  EXPECT_EQ(back.can.interface, "vcan3");
+  EXPECT_TRUE(back.can.fd);
+  EXPECT_EQ(back.can.ids.robot_status, 0x7FFU);
+  EXPECT_EQ(back.can.resend_ns, 250'000);
+  EXPECT_EQ(back.can_thread.priority, 60);
   // And the text differs from the defaults' (the comparison above is not vacuous).
   EXPECT_NE(text, format_run_config(RunConfig{}));
 }

@@ -21,15 +21,22 @@ int throws_for(const RunConfig& config) {
 
 }  // namespace
 
+std::vector<sim::Throw> live_cell_throws(const RunConfig& config) {
+  sim::SceneConfig scene = config.sim.scene;
+  scene.throws = throws_for(config);
+  std::vector<sim::Throw> throws = sim::generate_throws(scene, sim::DartGeometry{});
+  if (config.duration_s > 0.0) {
+    const auto end = static_cast<std::int64_t>(config.duration_s * 1e9);
+    std::erase_if(throws, [end](const sim::Throw& t) { return t.impact_ns > end; });
+  }
+  return throws;
+}
+
 LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
     : scene_(config.sim.scene), epoch_ns_(0) {
   scene_.throws = throws_for(config);
   rig_ = sim::default_rig(scene_);
-  throws_ = sim::generate_throws(scene_, geometry_);
-  if (config.duration_s > 0.0) {
-    const auto end = static_cast<std::int64_t>(config.duration_s * 1e9);
-    std::erase_if(throws_, [end](const sim::Throw& t) { return t.impact_ns > end; });
-  }
+  throws_ = live_cell_throws(config);
   renderer_ = std::make_unique<sim::Renderer>(scene_, geometry_, rig_, throws_);
   epoch_ns_ = rt::monotonic_ns() + start_margin_ns;
   clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);

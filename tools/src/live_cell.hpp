@@ -17,6 +17,10 @@
 
 namespace dartcatch::tools {
 
+// The simulated cell's throws for a run: what LiveSimCell flies and what the robot simulator
+// over CAN (another process) judges catches against — both from the same configuration.
+std::vector<sim::Throw> live_cell_throws(const RunConfig& config);
+
 class LiveSimCell {
  public:
   // Scene time 0 (the first trigger) is `start_margin_ns` after the cell is built — after the

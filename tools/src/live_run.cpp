@@ -11,6 +11,8 @@
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/hot_path.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
+#include "can_setpoints.hpp"
+#include "dartcatch/drivers/can/can_sink.hpp"
 #include "live_cell.hpp"
 
 namespace dartcatch::tools {
@@ -83,6 +85,28 @@ RunSummary summarise_run(double seconds, const LiveSimCell& cell, const rt::Live
   return s;
 }
 
+// With setpoints on CAN the robot is elsewhere: throws are the cell's, catches what it reports.
+void add_can_summary(RunSummary& s, const can::CanSink& sink, int throws_landed) {
+  const can::CanSinkStats st = sink.stats();
+  const setpoint::SinkCounters c = sink.counters();
+  const can::RobotStatusSnapshot robot = sink.robot_status();
+  s.robot_over_can = true;
+  s.throws = throws_landed;
+  s.throws_tracked = 0;
+  s.catches = robot.valid ? robot.fields.catches : 0;
+  s.can_sent = st.sent;
+  s.can_queue_full = st.queue_full;
+  s.can_replaced = c.replaced;
+  s.can_failed = c.failed;
+  s.can_heartbeats = st.heartbeats_sent;
+  s.can_robot_status = st.robot_status_received;
+  s.can_robot_status_rejected = st.robot_status_rejected;
+  s.can_error_frames = st.error_frames;
+  s.robot_reported_throws = robot.valid ? robot.fields.throws : 0;
+  s.robot_reported_catches = robot.valid ? robot.fields.catches : 0;
+  s.trigger_to_can_tx = summarise_ns(sink.trigger_to_tx_ns());
+}
+
 }  // namespace
 
 Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hooks) {
@@ -91,18 +115,33 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
 
   LiveSimCell cell(config, kStartMarginNs);
   const std::int64_t epoch = cell.epoch_ns();
-  auto pipeline = rt::LivePipeline::create(config.pipeline, cell.cameras(), cell.camera_models(), cell.sink());
+  setpoint::SetpointSink* sink = &cell.sink();
+  std::unique_ptr<can::CanSink> can_sink;
+  if (config.setpoints == "can") {
+    can_sink = std::make_unique<can::CanSink>(can_sink_config(config, epoch));
+    auto opened = can_sink->start();
+    if (!opened) return std::unexpected(opened.error());
+    if (*opened) {
+      say(hooks.warning, "setpoints: " + **opened + "; retrying every " +
+                             std::to_string(config.can.reopen_ns / 1'000'000) + " ms");
+    }
+    sink = can_sink.get();
+  }
+  auto pipeline = rt::LivePipeline::create(config.pipeline, cell.cameras(), cell.camera_models(), *sink);
   if (!pipeline) return std::unexpected(pipeline.error());
   rt::LivePipeline& live = **pipeline;
   auto started = live.start();
   if (!started) return std::unexpected(started.error());
   for (const std::string& w : started->warnings) say(hooks.warning, w);
-  if (auto robot = cell.robot().start(); !robot) {
-    live.stop();
-    return fail("simulated robot: " + robot.error().message);
+  if (!can_sink) {
+    if (auto robot = cell.robot().start(); !robot) {
+      live.stop();
+      return fail("simulated robot: " + robot.error().message);
+    }
   }
   say(hooks.started, "simulated stereo cell: " + std::to_string(cell.camera_count()) + " cameras at " +
                          std::to_string(static_cast<int>(config.sim.scene.fps)) + " fps, " +
+                         (can_sink ? "setpoints on CAN " + config.can.interface + ", " : std::string()) +
                          std::to_string(cell.throws().size()) + " throws scheduled, " +
                          (config.duration_s > 0 ? "for " + std::to_string(config.duration_s) + " s"
                                                 : std::string("until SIGINT/SIGTERM")));
@@ -126,18 +165,20 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
       const camera::CameraCounters cams = cell.camera_counters();
       const rt::PipelineCounters c = live.counters();
       hooks.status(format_status_line(1e-9 * static_cast<double>(now - epoch), cell.throws_landed_by(now),
-                                      cell.robot().catches(), c, frames_dropped(cams, c), live.live_complete_to_setpoint_p50_us(),
+                                      can_sink ? can_sink->robot_status().fields.catches : cell.robot().catches(), c, frames_dropped(cams, c), live.live_complete_to_setpoint_p50_us(),
                                       live.live_complete_to_setpoint_p99_us()));
     }
   }
   const std::int64_t stopped_at = now_ns();
   live.stop();
   cell.robot().stop();
+  if (can_sink) can_sink->stop();  // after the pipeline: nothing offers any more
   const std::uint64_t allocations = rt::hot_path::allocations() - allocations_at_warmup;
   LiveRunResult result;
   result.outcomes = cell.robot().outcomes();
   result.summary = summarise_run(1e-9 * static_cast<double>(stopped_at - epoch), cell, live, result.outcomes,
                                  rt::hot_path::counting_enabled() && warmed_up, allocations);
+  if (can_sink) add_can_summary(result.summary, *can_sink, cell.throws_landed_by(stopped_at));
   return result;
 }
 

@@ -14,6 +14,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  run      the appliance, live (default: the simulated stereo cell and robot)\n"
+    "  robot-sim the robot on the CAN bus, simulated (for `run` with setpoints: can)\n"
     "  demo     simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
     "  sim      render a simulated stereo dart cell into a recording\n"
     "  replay   run the detector and tracker over a recording, write hit predictions\n"
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   const std::string_view command = args[0];
   const Args rest(args.data() + 1, args.size() - 1);
   if (command == "run") return run_run(rest);
+  if (command == "robot-sim") return run_robot_sim(rest);
   if (command == "demo") return run_demo(rest);
   if (command == "sim") return run_sim(rest);
   if (command == "replay") return run_replay(rest);

@@ -1,6 +1,7 @@
 #include "run_config_keys.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <string_view>
@@ -377,9 +378,50 @@ Message cameras_problem(const std::string& value) {
 }
 
 Message setpoints_problem(const std::string& value) {
-  if (value == "sim-robot") return std::nullopt;
-  return "setpoints: only \"sim-robot\" (the simulated robot) is available; got '" + value +
-         "' (the CAN sink is issue 7 work and not done yet)";
+  if (value == "sim-robot" || value == "can") return std::nullopt;
+  return "setpoints: must be \"sim-robot\" (the in-process simulated robot) or \"can\" (the CAN bus, section can:); got '" +
+         value + "'";
+}
+
+Message can_interface_problem(const std::string& value) {
+  // IFNAMSIZ - 1 characters, no '/' or blanks (what the kernel accepts as an interface name).
+  const bool ok = !value.empty() && value.size() <= 15 && value.find_first_of("/ \t") == std::string::npos;
+  if (ok) return std::nullopt;
+  return "can.interface: must be an interface name of 1..15 characters without '/' or blanks, got '" + value + "'";
+}
+
+std::string hex_id(std::uint32_t id) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%03X", static_cast<unsigned>(id));
+  return text;
+}
+
+// An 11-bit CAN identifier, written in hex ("0x120"); the file may give it in hex or decimal.
+template <class Get>
+void can_id(const std::string& name, Get get) {
+  KeySpec spec;
+  spec.name = name;
+  spec.check = [name, get](const RunConfig& c) -> Message {
+    if (get(c) <= can::kMaxStandardId) return std::nullopt;
+    return name + ": must be an 11-bit identifier 0x000..0x7FF, got " + hex_id(get(c));
+  };
+  spec.read = [name, get](const YamlNode& node, RunConfig& c) -> Message {
+    const std::string& text = node.scalar;
+    if (node.kind != YamlNode::Kind::scalar || node.quoted || text.empty()) {
+      return type_error(name, "a CAN identifier like 0x120", node);
+    }
+    const bool hex = text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
+    unsigned long long value = 0;
+    const char* begin = text.data() + (hex ? 2 : 0);
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(begin, end, value, hex ? 16 : 10);
+    if (ec != std::errc{} || ptr != end) return type_error(name, "a CAN identifier like 0x120", node);
+    if (value > can::kMaxStandardId) return name + ": must be an 11-bit identifier 0x000..0x7FF, got " + text;
+    get(c) = static_cast<std::uint32_t>(value);
+    return std::nullopt;
+  };
+  spec.write = [get](const RunConfig& c) -> Message { return hex_id(get(c)); };
+  add(std::move(spec));
 }
 
 Message shm_prefix_problem(const std::string& value) {
@@ -422,6 +464,20 @@ void build_specs() {
   real("robot.bull_radius_m", FIELD(robot.bull_radius_m), positive(0.5));
   milliseconds("robot.return_after_ms", FIELD(robot.return_after_ns), closed(0.0, 10000.0));
   thread("robot.thread", FIELD(robot_thread));
+
+  text("can.interface", FIELD(can.interface), can_interface_problem);
+  flag("can.fd", FIELD(can.fd));
+  can_id("can.setpoint_id", FIELD(can.ids.setpoint));
+  can_id("can.heartbeat_id", FIELD(can.ids.heartbeat));
+  can_id("can.robot_status_id", FIELD(can.ids.robot_status));
+  can_id("can.sim_clock_id", FIELD(can.ids.sim_clock));
+  real("can.heartbeat_hz", FIELD(can.heartbeat_hz), closed(0.1, 1000.0));
+  real("can.robot_status_hz", FIELD(can.robot_status_hz), closed(0.1, 1000.0));
+  milliseconds("can.robot_timeout_ms", FIELD(can.robot_timeout_ns), closed(1.0, 60000.0));
+  milliseconds("can.reopen_ms", FIELD(can.reopen_ns), closed(1.0, 60000.0));
+  milliseconds("can.resend_ms", FIELD(can.resend_ns), closed(0.05, 1000.0));
+  integer("can.send_buffer_bytes", FIELD(can.send_buffer_bytes), 0, 16 * 1024 * 1024);
+  thread("can.thread", FIELD(can_thread));
 
   detector_implementation();
   integer("detector.workers", FIELD(pipeline.detector_workers), 1, kMaxWorkers);
@@ -497,6 +553,20 @@ std::optional<Problem> cross_key_problem(const RunConfig& c) {
                    "sim.exposure_ns (" + std::to_string(scene.exposure_ns) +
                        ") must be shorter than the frame period at sim.fps " + shortest(scene.fps) + " (" +
                        shortest(period_ns) + " ns)"};
+  }
+  const auto& ids = c.can.ids;
+  const std::pair<const char*, std::uint32_t> id_keys[] = {{"can.setpoint_id", ids.setpoint},
+                                                          {"can.heartbeat_id", ids.heartbeat},
+                                                          {"can.robot_status_id", ids.robot_status},
+                                                          {"can.sim_clock_id", ids.sim_clock}};
+  for (std::size_t i = 0; i < 4; ++i) {
+    for (std::size_t j = i + 1; j < 4; ++j) {
+      if (id_keys[i].second == id_keys[j].second) {
+        return Problem{{id_keys[j].first, id_keys[i].first},
+                       std::string(id_keys[j].first) + " (" + hex_id(id_keys[j].second) + ") must differ from " +
+                           id_keys[i].first};
+      }
+    }
   }
   const auto& d = c.pipeline.detector;
   if (d.hue_min_deg >= d.hue_max_deg) {

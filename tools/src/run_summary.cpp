@@ -41,10 +41,20 @@ void stage_json(std::FILE* f, const char* name, const StageSummary& s, bool last
 }  // namespace
 
 std::string format_summary(const RunSummary& s) {
+  char throws[200];
+  const double caught_pct = s.throws == 0 ? 0.0 : 100.0 * s.catches / s.throws;
+  if (s.robot_over_can) {
+    std::snprintf(throws, sizeof throws, "throws %d, caught by the robot over CAN %d (%.0f %%); %llu setpoints\n",
+                  s.throws, s.catches, caught_pct, static_cast<unsigned long long>(s.setpoints));
+  } else {
+    std::snprintf(throws, sizeof throws, "throws %d, tracked %d, caught by the simulated robot %d (%.0f %%); %llu setpoints\n",
+                  s.throws, s.throws_tracked, s.catches, caught_pct, static_cast<unsigned long long>(s.setpoints));
+  }
+  const std::string throws_line = throws;
   char head[1400];
   std::snprintf(head, sizeof head,
                 "run: %.1f s, %llu triggers per camera, %llu frames (%llu dropped, %llu incomplete)\n"
-                "throws %d, tracked %d, caught by the simulated robot %d (%.0f %%); %llu setpoints\n"
+                "%s"
                 "ROI: %.0f %% of frames windowed, %.0f pixels per windowed frame vs %.0f per full frame (%.1fx fewer)\n"
                 "ROI engaged %llu times, at most %d frames after a track start\n"
                 "accounting: %llu triggers processed (%llu without every camera); dropped: %llu by the cameras, "
@@ -53,8 +63,7 @@ std::string format_summary(const RunSummary& s) {
                 "latency (us)                           median       p99       max     count\n",
                 s.seconds, static_cast<unsigned long long>(s.triggers), static_cast<unsigned long long>(s.frames),
                 static_cast<unsigned long long>(s.frames_dropped), static_cast<unsigned long long>(s.frames_incomplete),
-                s.throws, s.throws_tracked, s.catches, s.throws == 0 ? 0.0 : 100.0 * s.catches / s.throws,
-                static_cast<unsigned long long>(s.setpoints), 100.0 * s.roi_fraction, s.pixels_per_frame_roi,
+                throws_line.c_str(), 100.0 * s.roi_fraction, s.pixels_per_frame_roi,
                 s.pixels_per_frame_full,
                 s.pixels_per_frame_roi > 0 ? s.pixels_per_frame_full / s.pixels_per_frame_roi : 0.0,
                 static_cast<unsigned long long>(s.roi_engagements), s.roi_engage_frames_max,
@@ -63,6 +72,21 @@ std::string format_summary(const RunSummary& s) {
                 static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late),
                 s.allocations_counted ? std::to_string(s.allocations_after_warmup).c_str() : "not counted");
   std::string out = head;
+  if (s.robot_over_can) {
+    char can[400];
+    std::snprintf(can, sizeof can,
+                  "CAN: %llu setpoint frames sent, %llu refused by a full queue, %llu replaced, %llu failed; "
+                  "%llu heartbeats; %llu robot status frames (%llu rejected); %llu error frames\n"
+                  "robot over CAN reports %d throws, %d caught (modulo 64)\n",
+                  static_cast<unsigned long long>(s.can_sent), static_cast<unsigned long long>(s.can_queue_full),
+                  static_cast<unsigned long long>(s.can_replaced), static_cast<unsigned long long>(s.can_failed),
+                  static_cast<unsigned long long>(s.can_heartbeats), static_cast<unsigned long long>(s.can_robot_status),
+                  static_cast<unsigned long long>(s.can_robot_status_rejected),
+                  static_cast<unsigned long long>(s.can_error_frames), s.robot_reported_throws, s.robot_reported_catches);
+    // The latency table follows the head; put the CAN lines before it.
+    const std::size_t table = out.find("latency (us)");
+    out.insert(table == std::string::npos ? out.size() : table, can);
+  }
   stage_line(out, "frame complete -> worker has it", s.complete_to_worker);
   stage_line(out, "frame complete -> detection", s.complete_to_detection);
   stage_line(out, "detection -> track update", s.detection_to_track);
@@ -70,6 +94,7 @@ std::string format_summary(const RunSummary& s) {
   stage_line(out, "frame complete -> setpoint", s.complete_to_setpoint);
   stage_line(out, "frame complete -> setpoint (ROI)", s.complete_to_setpoint_roi);
   stage_line(out, "trigger -> setpoint", s.trigger_to_setpoint);
+  if (s.robot_over_can) stage_line(out, "trigger -> CAN TX timestamp", s.trigger_to_can_tx);
   return out;
 }
 
@@ -84,6 +109,15 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
                static_cast<unsigned long long>(s.frames_incomplete), s.throws, s.throws_tracked,
                static_cast<unsigned long long>(s.setpoints));
   std::fprintf(f, "  \"catches\": %d,\n", s.catches);
+  if (s.robot_over_can) {
+    std::fprintf(f, "  \"can\": {\"sent\": %llu, \"queue_full\": %llu, \"replaced\": %llu, \"failed\": %llu, "
+                 "\"robot_status\": %llu, \"robot_status_rejected\": %llu, \"robot_throws\": %d, \"robot_catches\": %d},\n",
+                 static_cast<unsigned long long>(s.can_sent), static_cast<unsigned long long>(s.can_queue_full),
+                 static_cast<unsigned long long>(s.can_replaced), static_cast<unsigned long long>(s.can_failed),
+                 static_cast<unsigned long long>(s.can_robot_status),
+                 static_cast<unsigned long long>(s.can_robot_status_rejected), s.robot_reported_throws,
+                 s.robot_reported_catches);
+  }
   std::fprintf(f, "  \"triggers_processed\": %llu,\n  \"triggers_partial\": %llu,\n  \"frames_paired\": %llu,\n",
                static_cast<unsigned long long>(s.triggers_processed), static_cast<unsigned long long>(s.triggers_partial),
                static_cast<unsigned long long>(s.frames_paired));
@@ -107,7 +141,8 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
   stage_json(f, "track_update_to_setpoint", s.track_to_setpoint, false);
   stage_json(f, "frame_complete_to_setpoint", s.complete_to_setpoint, false);
   stage_json(f, "frame_complete_to_setpoint_roi", s.complete_to_setpoint_roi, false);
-  stage_json(f, "trigger_to_setpoint", s.trigger_to_setpoint, true);
+  stage_json(f, "trigger_to_setpoint", s.trigger_to_setpoint, !s.robot_over_can);
+  if (s.robot_over_can) stage_json(f, "trigger_to_can_tx", s.trigger_to_can_tx, true);
   std::fprintf(f, "  }\n}\n");
   const bool ok = std::fclose(f) == 0;
   if (!ok) return fail(file.string() + ": write failed");

@@ -13,5 +13,6 @@ int run_replay(Args args);
 int run_eval(Args args);
 int run_demo(Args args);
 int run_run(Args args);
+int run_robot_sim(Args args);
 
 }  // namespace dartcatch::tools

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dartcatch/drivers/can/protocol.hpp"
 #include "dartcatch/drivers/error.hpp"
 #include "dartcatch/drivers/sim/scene.hpp"
 #include "dartcatch/drivers/sim/sim_robot.hpp"
@@ -29,13 +30,29 @@ struct SimCellConfig {
   }
 };
 
+// The CAN setpoint sink (setpoints: can) and the robot simulator on the other end of the bus
+// (docs/can-protocol.md).
+struct CanRunConfig {
+  std::string interface = "can0";
+  bool fd = false;                      // setpoints as 16-byte CAN FD frames
+  can::ProtocolIds ids;
+  double heartbeat_hz = 10.0;
+  double robot_status_hz = 50.0;        // what `dartcatch robot-sim` sends
+  std::int64_t robot_timeout_ns = 500'000'000;
+  std::int64_t reopen_ns = 1'000'000'000;  // retry a missing or vanished interface
+  std::int64_t resend_ns = 1'000'000;      // retry a setpoint the full TX queue refused
+  int send_buffer_bytes = 0;            // SO_SNDBUF; 0 = the kernel's default
+};
+
 struct RunConfig {
   std::string cameras = "sim";        // "sim" (the Aravis backend comes with issue 6)
-  std::string setpoints = "sim-robot";  // "sim-robot" (the CAN sink comes with issue 7)
+  std::string setpoints = "sim-robot";  // "sim-robot" (in-process simulated robot) or "can"
   double duration_s = 0.0;            // 0: until SIGINT/SIGTERM
   SimCellConfig sim;
   sim::RobotConfig robot;
   rt::ThreadPlacement robot_thread{"dc-robot", 0, {}};
+  CanRunConfig can;
+  rt::ThreadPlacement can_thread{"dc-can", 0, {}};
   rt::LivePipelineConfig pipeline;
   double status_interval_s = 1.0;     // live status line period
 };
