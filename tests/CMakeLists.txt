@@ -25,3 +25,13 @@ endforeach()
 
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh)
 set_tests_properties(layering PROPERTIES LABELS unit)
+
+# vm/: tests that need kernel features this machine lacks (SocketCAN now; GPIO and USB later).
+# Their binaries are built here and run inside a QEMU VM with Debian's kernel by
+# tests/vm/run-vm-tests.sh, one ctest test per group (label vm; docs/kernel-vm-tests.md).
+add_executable(vm_can_test vm/can/vm_can_test.cpp)
+target_include_directories(vm_can_test PRIVATE support)
+target_link_libraries(vm_can_test PRIVATE dartcatch_drivers GTest::gtest_main dartcatch_warnings)
+add_test(NAME vm_can COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-vm-tests.sh --build ${CMAKE_BINARY_DIR} can)
+# Alone: the emulated VM takes a whole core, and its timings should not be squeezed further.
+set_tests_properties(vm_can PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)

@@ -1,0 +1,378 @@
+// SocketCAN tests that need a kernel with CAN: run inside the QEMU VM (tests/vm, group can) on
+// vcan interfaces that each test creates for itself. They drive the real driver code: the
+// SocketCAN port, the CAN sink with its service thread, the kernel's queues and timestamps.
+#include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include "dartcatch/drivers/can/can_sink.hpp"
+#include "dartcatch/drivers/can/socketcan.hpp"
+#include "dbc_reader.hpp"
+
+namespace {
+
+using namespace dartcatch::can;
+using dartcatch::setpoint::Setpoint;
+using Clock = std::chrono::steady_clock;
+
+const ProtocolIds kIds;
+
+void sh(const std::string& command) {
+  const int rc = std::system((command + " 2>&1").c_str());
+  ASSERT_EQ(rc, 0) << command;
+}
+
+// A fresh vcan interface, up.
+void make_vcan(const std::string& name) {
+  std::system(("ip link del dev " + name + " 2>/dev/null").c_str());
+  sh("ip link add dev " + name + " type vcan");
+  sh("ip link set " + name + " up");
+}
+
+std::string dbc_path() {
+  if (const char* src = std::getenv("DCVM_SRC")) return std::string(src) + "/deploy/dartcatch.dbc";
+  return (std::filesystem::path(__FILE__).parent_path() / "../../../deploy/dartcatch.dbc").string();
+}
+
+template <class Predicate>
+bool eventually(Predicate p, int seconds = 15) {
+  const auto until = Clock::now() + std::chrono::seconds(seconds);
+  while (Clock::now() < until) {
+    if (p()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return p();
+}
+
+CanSinkConfig sink_config(const std::string& interface) {
+  CanSinkConfig c;
+  c.interface = interface;
+  c.heartbeat_period_ns = 20'000'000;
+  c.reopen_period_ns = 50'000'000;
+  c.resend_period_ns = 1'000'000;
+  return c;
+}
+
+std::unique_ptr<SocketCanPort> listener(const std::string& interface, std::vector<std::uint32_t> ids) {
+  SocketCanOptions o;
+  o.interface = interface;
+  o.receive_ids = std::move(ids);
+  auto port = SocketCanPort::open(o);
+  EXPECT_TRUE(port.has_value()) << (port ? "" : port.error().message);
+  return port ? std::move(*port) : nullptr;
+}
+
+Setpoint setpoint(std::uint32_t i, std::int64_t impact_in_ns = 800'000'000) {
+  Setpoint s;
+  s.sequence = i;
+  s.track_id = 5;
+  s.x_m = -0.4 + 0.00025 * i;
+  s.y_m = 0.1 - 0.0001 * (i % 1000);
+  s.cov_xx = 4e-6;
+  s.cov_yy = 1e-6;
+  s.made_ns = monotonic_now_ns();
+  s.trigger_ns = s.made_ns - 3'000'000;
+  s.t_impact_ns = s.made_ns + impact_in_ns;
+  return s;
+}
+
+// Frames with `id` from `port` until `count` arrived or nothing came for `quiet_ms`.
+std::vector<Received> collect(CanPort& port, std::uint32_t id, std::size_t count, int quiet_ms = 2000) {
+  std::vector<Received> out;
+  auto last = Clock::now();
+  while (out.size() < count && Clock::now() - last < std::chrono::milliseconds(quiet_ms)) {
+    port.wait(10'000'000);
+    while (auto r = port.receive()) {
+      if (!r->is_error && r->frame.id == id) {
+        out.push_back(*r);
+        last = Clock::now();
+      }
+    }
+  }
+  return out;
+}
+
+TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
+  make_vcan("dcv1");
+  auto rx = listener("dcv1", {kIds.setpoint});
+  ASSERT_TRUE(rx);
+  CanSink sink(sink_config("dcv1"));
+  auto started = sink.start();
+  ASSERT_TRUE(started.has_value());
+  ASSERT_FALSE(started->has_value()) << **started;
+  constexpr std::uint32_t kCount = 40;
+  std::vector<Setpoint> offered;
+  for (std::uint32_t i = 0; i < kCount; ++i) {
+    offered.push_back(setpoint(i));
+    sink.offer(offered.back());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const auto frames = collect(*rx, kIds.setpoint, kCount);
+  ASSERT_EQ(frames.size(), kCount);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto f = decode_setpoint(frames[i].frame, kIds.setpoint);
+    ASSERT_TRUE(f.has_value()) << describe(f.error());
+    EXPECT_NEAR(f->x_mm, offered[i].x_m * 1e3, 0.05 + 1e-9) << i;
+    EXPECT_NEAR(f->y_mm, offered[i].y_m * 1e3, 0.05 + 1e-9) << i;
+    EXPECT_EQ(f->counter, i % 16);
+    EXPECT_EQ(f->track, 5);
+    EXPECT_NEAR(f->sigma_mm, 2.0, 0.25);
+    EXPECT_FALSE(f->position_clamped || f->timing_clamped);
+    // Time to impact is counted from the send, which lies between the offer and the receipt.
+    const double latest_ms = 1e-6 * static_cast<double>(offered[i].t_impact_ns - offered[i].made_ns);
+    const double earliest_ms = 1e-6 * static_cast<double>(offered[i].t_impact_ns - frames[i].rx_ns);
+    EXPECT_LE(f->time_to_impact_ms, latest_ms + 0.125) << i;
+    EXPECT_GE(f->time_to_impact_ms, earliest_ms - 0.125) << i;
+  }
+  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps >= kCount; })) << sink.stats().tx_stamps;
+  const auto latencies = sink.trigger_to_tx_ns();
+  ASSERT_EQ(latencies.size(), kCount);
+  for (const std::int64_t l : latencies) EXPECT_GT(l, 3'000'000 - 1);  // the trigger was 3 ms before the offer
+  EXPECT_EQ(sink.counters().offered, kCount);
+  EXPECT_EQ(sink.counters().failed, 0U);
+  sink.stop();
+}
+
+TEST(VmCan, CandumpShowsTheSetpointsAndTheDbcDecodesACapturedFrame) {
+  make_vcan("dcv2");
+  auto rx = listener("dcv2", {kIds.setpoint});
+  ASSERT_TRUE(rx);
+  std::FILE* dump = ::popen("candump -L -n 3 dcv2,120:7FF", "r");
+  ASSERT_NE(dump, nullptr);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // candump binds
+  CanSink sink(sink_config("dcv2"));
+  ASSERT_TRUE(sink.start().has_value());
+  std::vector<Received> sent;
+  for (std::uint32_t i = 0; i < 3; ++i) sink.offer(setpoint(100 + i * 37));
+  sent = collect(*rx, kIds.setpoint, 3);
+  ASSERT_EQ(sent.size(), 3U);
+  std::vector<std::string> lines;
+  char buffer[256];
+  while (lines.size() < 3 && std::fgets(buffer, sizeof buffer, dump) != nullptr) lines.emplace_back(buffer);
+  ::pclose(dump);
+  sink.stop();
+  ASSERT_EQ(lines.size(), 3U) << "candump printed fewer frames than were sent";
+
+  const dbc::Database db = dbc::read(dbc_path());
+  ASSERT_TRUE(db.error.empty()) << db.error;
+  const dbc::Message* m = db.by_name("Setpoint");
+  ASSERT_NE(m, nullptr);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::printf("candump: %s", lines[i].c_str());
+    const auto logged = dbc::parse_candump_line(lines[i]);
+    ASSERT_TRUE(logged.has_value()) << lines[i];
+    EXPECT_EQ(logged->id, m->id);
+    ASSERT_EQ(logged->data.size(), 8U);
+    EXPECT_EQ(0, std::memcmp(logged->data.data(), sent[i].frame.data.data(), 8)) << "candump shows another frame";
+    const auto decoded = decode_setpoint(sent[i].frame, kIds.setpoint).value();
+    const auto v = [&](const char* n) { return dbc::decode(*m->signal(n), logged->data.data(), 8).value(); };
+    EXPECT_NEAR(v("X"), decoded.x_mm, 1e-9);
+    EXPECT_NEAR(v("Y"), decoded.y_mm, 1e-9);
+    EXPECT_NEAR(v("TimeToImpact"), decoded.time_to_impact_ms, 1e-9);
+    EXPECT_NEAR(v("Sigma"), decoded.sigma_mm, 1e-9);
+    EXPECT_EQ(v("TrackId"), decoded.track);
+    EXPECT_EQ(v("AliveCounter"), decoded.counter);
+    std::printf("  DBC: X %.1f mm, Y %.1f mm, TimeToImpact %.2f ms, Sigma %.1f mm, TrackId %.0f, AliveCounter %.0f\n",
+                v("X"), v("Y"), v("TimeToImpact"), v("Sigma"), v("TrackId"), v("AliveCounter"));
+  }
+}
+
+TEST(VmCan, FullTxQueueNeverBlocksTheSenderAndKeepsTheNewestSetpoint) {
+  make_vcan("dcv3");
+  // A slow qdisc with room for about two frames: a flood fills it and sends fail with ENOBUFS.
+  sh("tc qdisc add dev dcv3 root tbf rate 8kbit burst 64 limit 48");
+  auto rx = listener("dcv3", {kIds.setpoint});
+  ASSERT_TRUE(rx);
+  CanSink sink(sink_config("dcv3"));
+  ASSERT_TRUE(sink.start().has_value());
+  constexpr std::uint32_t kCount = 3000;
+  std::int64_t slowest = 0;
+  for (std::uint32_t i = 0; i < kCount; ++i) {
+    const Setpoint s = setpoint(i, 5'000'000'000);
+    const std::int64_t t0 = monotonic_now_ns();
+    sink.offer(s);
+    slowest = std::max(slowest, monotonic_now_ns() - t0);
+  }
+  std::printf("offer() x %u into a full queue: slowest call %.1f us (TCG; not asserted)\n", kCount, 1e-3 * static_cast<double>(slowest));
+  EXPECT_GT(sink.stats().queue_full, 0U) << "the queue never filled: the test did not test anything";
+  const auto frames = collect(*rx, kIds.setpoint, kCount, 3000);
+  ASSERT_FALSE(frames.empty());
+  const auto last = decode_setpoint(frames.back().frame, kIds.setpoint);
+  ASSERT_TRUE(last.has_value());
+  EXPECT_NEAR(last->x_mm, setpoint(kCount - 1).x_m * 1e3, 0.05 + 1e-9) << "the last frame on the bus is not the newest setpoint";
+  const auto c = sink.counters();
+  const auto st = sink.stats();
+  EXPECT_EQ(c.offered, kCount);
+  EXPECT_EQ(st.sent + c.replaced + c.failed, kCount) << "a setpoint was neither sent, replaced nor counted failed";
+  EXPECT_EQ(frames.size(), st.sent);
+  EXPECT_LT(st.sent, kCount / 2) << "frames queued behind each other instead of being replaced";
+  std::printf("sent %llu, replaced %llu, queue full %llu times\n", static_cast<unsigned long long>(st.sent),
+              static_cast<unsigned long long>(c.replaced), static_cast<unsigned long long>(st.queue_full));
+  sink.stop();
+}
+
+TEST(VmCan, LinkDownIsReportedAndTheSinkRecoversWhenItComesBack) {
+  make_vcan("dcv4");
+  auto rx = listener("dcv4", {kIds.setpoint, kIds.heartbeat});
+  ASSERT_TRUE(rx);
+  CanSink sink(sink_config("dcv4"));
+  ASSERT_TRUE(sink.start().has_value());
+  sink.offer(setpoint(1));
+  ASSERT_EQ(collect(*rx, kIds.setpoint, 1).size(), 1U);
+
+  sh("ip link set dcv4 down");
+  for (std::uint32_t i = 0; i < 5; ++i) sink.offer(setpoint(2 + i));
+  EXPECT_GE(sink.counters().failed, 5U);
+  EXPECT_TRUE(eventually([&] { return (sink.stats().faults & fault::kLinkDown) != 0; }));
+
+  sh("ip link set dcv4 up");
+  std::vector<Received> got;
+  ASSERT_TRUE(eventually([&] {
+    sink.offer(setpoint(10));
+    got = collect(*rx, kIds.setpoint, 1, 50);
+    return !got.empty();
+  })) << "no setpoint after the link came back";
+  EXPECT_TRUE(eventually([&] { return (sink.stats().faults & fault::kLinkDown) == 0; }));
+  sink.stop();
+}
+
+TEST(VmCan, VanishedInterfaceIsReopenedWhenItReturns) {
+  make_vcan("dcv5");
+  CanSink sink(sink_config("dcv5"));
+  ASSERT_TRUE(sink.start().has_value());
+  sh("ip link del dev dcv5");
+  ASSERT_TRUE(eventually([&] {
+    sink.offer(setpoint(1));
+    return !sink.stats().connected;
+  })) << "the sink did not notice the interface went away";
+  make_vcan("dcv5");
+  ASSERT_TRUE(eventually([&] { return sink.stats().connected; }));
+  EXPECT_GE(sink.stats().reopened, 1U);
+  auto rx = listener("dcv5", {kIds.setpoint});
+  ASSERT_TRUE(rx);
+  std::vector<Received> got;
+  ASSERT_TRUE(eventually([&] {
+    sink.offer(setpoint(2));
+    got = collect(*rx, kIds.setpoint, 1, 50);
+    return !got.empty();
+  }));
+  sink.stop();
+}
+
+TEST(VmCan, MissingThenDownInterfaceAtStartIsReportedAndRetried) {
+  std::system("ip link del dev dcv6 2>/dev/null");
+  CanSink sink(sink_config("dcv6"));
+  auto started = sink.start();
+  ASSERT_TRUE(started.has_value());
+  ASSERT_TRUE(started->has_value());
+  EXPECT_NE((*started)->find("'dcv6' does not exist"), std::string::npos) << **started;
+  sink.offer(setpoint(0));
+  EXPECT_EQ(sink.counters().failed, 1U);
+  sh("ip link add dev dcv6 type vcan");
+  EXPECT_TRUE(eventually([&] { return sink.last_problem().find("is down") != std::string::npos; })) << sink.last_problem();
+  EXPECT_FALSE(sink.stats().connected);
+  sh("ip link set dcv6 up");
+  ASSERT_TRUE(eventually([&] { return sink.stats().connected; }));
+  auto rx = listener("dcv6", {kIds.setpoint});
+  ASSERT_TRUE(rx);
+  sink.offer(setpoint(1));
+  EXPECT_EQ(collect(*rx, kIds.setpoint, 1).size(), 1U);
+  sink.stop();
+}
+
+void inject_error_frame(const std::string& interface, canid_t error_class) {
+  const int s = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  ASSERT_GE(s, 0);
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(if_nametoindex(interface.c_str()));
+  ASSERT_EQ(::bind(s, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  can_frame f{};
+  f.can_id = CAN_ERR_FLAG | error_class;
+  f.len = CAN_ERR_DLC;
+  ASSERT_EQ(::write(s, &f, sizeof f), static_cast<ssize_t>(sizeof f)) << std::strerror(errno);
+  ::close(s);
+}
+
+TEST(VmCan, BusOffErrorFrameIsDetectedReportedAndClearedOnRestart) {
+  make_vcan("dcv7");
+  auto rx = listener("dcv7", {kIds.heartbeat});
+  ASSERT_TRUE(rx);
+  CanSink sink(sink_config("dcv7"));
+  ASSERT_TRUE(sink.start().has_value());
+  inject_error_frame("dcv7", CAN_ERR_BUSOFF);
+  ASSERT_TRUE(eventually([&] { return sink.stats().bus_off_events == 1; }));
+  ASSERT_TRUE(eventually([&] { return (sink.stats().faults & fault::kBusOff) != 0; }));
+  bool fault_heartbeat = false;
+  ASSERT_TRUE(eventually([&] {
+    for (const Received& r : collect(*rx, kIds.heartbeat, 100, 30)) {
+      const auto h = decode_heartbeat(r.frame, kIds.heartbeat);
+      if (h && h->state == TrackerState::fault && (h->faults & fault::kBusOff) != 0) fault_heartbeat = true;
+    }
+    return fault_heartbeat;
+  })) << "no heartbeat reported the bus-off";
+  inject_error_frame("dcv7", CAN_ERR_RESTARTED);
+  ASSERT_TRUE(eventually([&] { return sink.stats().restarts == 1; }));
+  EXPECT_TRUE(eventually([&] { return (sink.stats().faults & fault::kBusOff) == 0; }));
+  EXPECT_GE(sink.stats().error_frames, 2U);
+  sink.stop();
+}
+
+TEST(VmCan, RobotStatusFramesArriveThroughTheFilterOthersDoNot) {
+  make_vcan("dcv8");
+  CanSink sink(sink_config("dcv8"));
+  ASSERT_TRUE(sink.start().has_value());
+  auto tx = listener("dcv8", {});
+  ASSERT_TRUE(tx);
+  RobotStatusFields r;
+  r.state = RobotState::moving;
+  r.board_x_mm = -33.3;
+  r.board_y_mm = 44.4;
+  r.throws = 9;
+  r.catches = 7;
+  for (std::uint8_t i = 0; i < 3; ++i) {
+    r.counter = i;
+    r.setpoint_counter = static_cast<std::uint8_t>(10 + i);
+    ASSERT_EQ(tx->send(encode_robot_status(r, kIds.robot_status)).status, SendStatus::sent);
+  }
+  // Others on the bus: not for the appliance, so the filter keeps them out.
+  CanFrame other = encode_robot_status(r, kIds.robot_status);
+  for (const std::uint32_t id : {0x141U, 0x7FFU, kIds.setpoint, 0x000U}) {
+    other.id = id;
+    ASSERT_EQ(tx->send(other).status, SendStatus::sent);
+  }
+  CanFrame corrupt = encode_robot_status(r, kIds.robot_status);
+  corrupt.data[4] ^= 0x01;
+  ASSERT_EQ(tx->send(corrupt).status, SendStatus::sent);
+  CanFrame short_frame = encode_robot_status(r, kIds.robot_status);
+  short_frame.len = 7;
+  ASSERT_EQ(tx->send(short_frame).status, SendStatus::sent);
+
+  ASSERT_TRUE(eventually([&] { return sink.stats().robot_status_received == 3 && sink.stats().robot_status_rejected == 2; }))
+      << sink.stats().robot_status_received << " received, " << sink.stats().robot_status_rejected << " rejected";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(sink.stats().robot_status_received, 3U);
+  EXPECT_EQ(sink.stats().robot_status_rejected, 2U);
+  EXPECT_EQ(sink.stats().robot_counter_skips, 0U);
+  const RobotStatusSnapshot s = sink.robot_status();
+  ASSERT_TRUE(s.valid);
+  EXPECT_EQ(s.fields.state, RobotState::moving);
+  EXPECT_NEAR(s.fields.board_x_mm, -33.3, 0.05);
+  EXPECT_EQ(s.fields.setpoint_counter, 12);
+  EXPECT_EQ(s.fields.catches, 7);
+  EXPECT_NE(sink.last_problem().find("robot status rejected"), std::string::npos) << sink.last_problem();
+  sink.stop();
+}
+
+}  // namespace

@@ -1,0 +1,23 @@
+# The simulated cell over vcan0 inside the test VM: `dartcatch run` (appliance, setpoints: can)
+# and `dartcatch robot-sim` (the robot) read this same file. Slower than the defaults because
+# the VM's CPU is emulated (TCG); real-time priorities off, the VM has one CPU.
+duration_s: 7
+status_interval_s: 2
+setpoints: can
+sim:
+  fps: 50
+  gap_between_throws_s: 0.8
+can:
+  interface: vcan0
+  thread:
+    priority: 0
+robot:
+  thread:
+    priority: 0
+detector:
+  workers: 1
+  priority: 0
+tracker:
+  priority: 0
+capture:
+  priority: 0

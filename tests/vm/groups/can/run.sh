@@ -1,0 +1,54 @@
+#!/bin/sh
+# The can group, inside the VM: the SocketCAN driver tests (vm_can_test, GoogleTest) and a
+# simulated cell run with the appliance and the robot simulator as two processes on vcan0.
+# Prints one "DCVM RESULT <name> PASS|FAIL" line per test for init and the host script.
+export DCVM_SRC=/dc/src
+result() { echo "DCVM RESULT $1 $2"; }
+
+# 1. Driver tests. Each creates and removes the vcan interfaces it needs.
+{ vm_can_test --gtest_filter="$DCVM_FILTER" 2>&1; echo "$?" > /tmp/gtest.rc; } | tee /tmp/gtest.log
+sed -n 's/^\[       OK \] \([A-Za-z0-9_./]*\) .*/DCVM RESULT \1 PASS/p
+        s/^\[  FAILED  \] \([A-Za-z0-9_./]*\) (.*/DCVM RESULT \1 FAIL/p' /tmp/gtest.log
+if [ "$(cat /tmp/gtest.rc)" != 0 ] && ! grep -q '^\[  FAILED  \]' /tmp/gtest.log; then
+  result vm_can_test.exit-$(cat /tmp/gtest.rc) FAIL  # crashed before reporting
+fi
+
+# 2. The simulated cell: appliance and robot simulator talk only over vcan0.
+case "$DCVM_FILTER" in
+  '*'|*Cell*) ;;
+  *) exit 0 ;;
+esac
+ip link add dev vcan0 type vcan && ip link set vcan0 up || { result VmCanCell.vcan0 FAIL; exit 0; }
+candump -t A -L vcan0,120:7FF,121:7FF,140:7FF > /tmp/cell-candump.log 2>&1 &
+dump=$!
+dartcatch robot-sim --config cell.yaml --wait 120 > /tmp/robot.log 2>&1 &
+robot=$!
+dartcatch run --config cell.yaml --summary-json /tmp/summary.json > /tmp/run.log 2>&1
+run_rc=$?
+wait "$robot"
+robot_rc=$?
+kill "$dump" 2>/dev/null
+echo "--- dartcatch run (appliance) ---"
+cat /tmp/run.log
+echo "--- dartcatch robot-sim ---"
+cat /tmp/robot.log
+echo "--- candump vcan0: first frames of each kind, and the count ---"
+grep -m 3 ' 120#' /tmp/cell-candump.log
+grep -m 2 ' 121#' /tmp/cell-candump.log
+grep -m 2 ' 140#' /tmp/cell-candump.log
+echo "candump: $(grep -c ' 120#' /tmp/cell-candump.log) setpoint, $(grep -c ' 121#' /tmp/cell-candump.log) heartbeat, $(grep -c ' 140#' /tmp/cell-candump.log) robot status frames"
+[ "$run_rc" = 0 ] && result VmCanCell.ApplianceRunEnds PASS || result VmCanCell.ApplianceRunEnds FAIL
+if [ "$robot_rc" = 0 ] && grep -q '^robot-sim: catch report: ' /tmp/robot.log; then
+  result VmCanCell.RobotSimulatorReportsCatches PASS
+else
+  result VmCanCell.RobotSimulatorReportsCatches FAIL
+fi
+# The robot simulator judged the throws on setpoints it received over the bus.
+if grep -q '^robot-sim: catch report: .* [1-9][0-9]* with a setpoint' /tmp/robot.log; then
+  result VmCanCell.SetpointsReachedTheRobotBeforeImpact PASS
+else
+  result VmCanCell.SetpointsReachedTheRobotBeforeImpact FAIL
+fi
+if grep -q 'trigger -> CAN TX timestamp' /tmp/run.log; then
+  echo "DCVM LATENCY $(grep 'trigger -> CAN TX timestamp' /tmp/run.log)"
+fi
