@@ -98,6 +98,7 @@ void add_can_summary(RunSummary& s, const can::CanSink& sink, int throws_landed)
   s.can_queue_full = st.queue_full;
   s.can_replaced = c.replaced;
   s.can_failed = c.failed;
+  s.can_expired = st.expired;
   s.can_heartbeats = st.heartbeats_sent;
   s.can_robot_status = st.robot_status_received;
   s.can_robot_status_rejected = st.robot_status_rejected;

@@ -75,12 +75,12 @@ std::string format_summary(const RunSummary& s) {
   if (s.robot_over_can) {
     char can[400];
     std::snprintf(can, sizeof can,
-                  "CAN: %llu setpoint frames sent, %llu refused by a full queue, %llu replaced, %llu failed; "
+                  "CAN: %llu setpoint frames sent, %llu refused by a full queue, %llu replaced, %llu failed (%llu of them expired); "
                   "%llu heartbeats; %llu robot status frames (%llu rejected); %llu error frames\n"
                   "robot over CAN reports %d throws, %d caught (modulo 64)\n",
                   static_cast<unsigned long long>(s.can_sent), static_cast<unsigned long long>(s.can_queue_full),
                   static_cast<unsigned long long>(s.can_replaced), static_cast<unsigned long long>(s.can_failed),
-                  static_cast<unsigned long long>(s.can_heartbeats), static_cast<unsigned long long>(s.can_robot_status),
+                  static_cast<unsigned long long>(s.can_expired), static_cast<unsigned long long>(s.can_heartbeats), static_cast<unsigned long long>(s.can_robot_status),
                   static_cast<unsigned long long>(s.can_robot_status_rejected),
                   static_cast<unsigned long long>(s.can_error_frames), s.robot_reported_throws, s.robot_reported_catches);
     // The latency table follows the head; put the CAN lines before it.

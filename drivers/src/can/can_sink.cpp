@@ -138,11 +138,13 @@ void CanSink::drain_locked() noexcept {
       continue;
     }
     const CanFrame frame = encode_setpoint(setpoint_fields(*held_, now, setpoint_counter_), config_.ids.setpoint, config_.fd);
+    // On record before the send: the kernel queues the frame's TX stamp during send(), and the
+    // service thread may read it before send() has even returned here.
+    remember_sent(frame, held_->trigger_ns);
     const SendResult r = port_->send(frame);
     switch (r.status) {
       case SendStatus::sent:
         setpoint_counter_ = static_cast<std::uint8_t>((setpoint_counter_ + 1) & 0x0F);
-        remember_sent(frame, held_->trigger_ns);
         held_.reset();
         sent_.fetch_add(1, std::memory_order_relaxed);
         link_down_.store(false, std::memory_order_relaxed);
@@ -280,6 +282,8 @@ void CanSink::handle_stamp(const TxStamp& s) {
     if (trigger_ns != 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(s.software_ns - trigger_ns);
     return;
   }
+  std::lock_guard lock(mutex_);
+  ++stats_.tx_stamps_unmatched;
 }
 
 void CanSink::run() noexcept {

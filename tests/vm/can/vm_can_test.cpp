@@ -27,6 +27,10 @@ using dartcatch::setpoint::Setpoint;
 using Clock = std::chrono::steady_clock;
 
 const ProtocolIds kIds;
+// Full paths: busybox's shell prefers its own applets (a smaller ip, a tc without qdiscs) over
+// programs of the same name on PATH.
+const std::string kIp = "/usr/bin/ip";
+const std::string kTc = "/usr/bin/tc";
 
 void sh(const std::string& command) {
   const int rc = std::system((command + " 2>&1").c_str());
@@ -35,9 +39,9 @@ void sh(const std::string& command) {
 
 // A fresh vcan interface, up.
 void make_vcan(const std::string& name) {
-  std::system(("ip link del dev " + name + " 2>/dev/null").c_str());
-  sh("ip link add dev " + name + " type vcan");
-  sh("ip link set " + name + " up");
+  std::system((kIp + " link del dev " + name + " 2>/dev/null").c_str());
+  sh(kIp + " link add dev " + name + " type vcan");
+  sh(kIp + " link set " + name + " up");
 }
 
 std::string dbc_path() {
@@ -135,7 +139,8 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
     EXPECT_LE(f->time_to_impact_ms, latest_ms + 0.125) << i;
     EXPECT_GE(f->time_to_impact_ms, earliest_ms - 0.125) << i;
   }
-  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps >= kCount; })) << sink.stats().tx_stamps;
+  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps >= kCount; }))
+      << sink.stats().tx_stamps << " matched, " << sink.stats().tx_stamps_unmatched << " unmatched";
   const auto latencies = sink.trigger_to_tx_ns();
   ASSERT_EQ(latencies.size(), kCount);
   for (const std::int64_t l : latencies) EXPECT_GT(l, 3'000'000 - 1);  // the trigger was 3 ms before the offer
@@ -148,7 +153,7 @@ TEST(VmCan, CandumpShowsTheSetpointsAndTheDbcDecodesACapturedFrame) {
   make_vcan("dcv2");
   auto rx = listener("dcv2", {kIds.setpoint});
   ASSERT_TRUE(rx);
-  std::FILE* dump = ::popen("candump -L -n 3 dcv2,120:7FF", "r");
+  std::FILE* dump = ::popen("/usr/bin/candump -L -n 3 dcv2,120:7FF", "r");
   ASSERT_NE(dump, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // candump binds
   CanSink sink(sink_config("dcv2"));
@@ -191,7 +196,7 @@ TEST(VmCan, CandumpShowsTheSetpointsAndTheDbcDecodesACapturedFrame) {
 TEST(VmCan, FullTxQueueNeverBlocksTheSenderAndKeepsTheNewestSetpoint) {
   make_vcan("dcv3");
   // A slow qdisc with room for about two frames: a flood fills it and sends fail with ENOBUFS.
-  sh("tc qdisc add dev dcv3 root tbf rate 8kbit burst 64 limit 48");
+  sh(kTc + " qdisc add dev dcv3 root tbf rate 8kbit burst 64 limit 48");
   auto rx = listener("dcv3", {kIds.setpoint});
   ASSERT_TRUE(rx);
   CanSink sink(sink_config("dcv3"));
@@ -217,6 +222,7 @@ TEST(VmCan, FullTxQueueNeverBlocksTheSenderAndKeepsTheNewestSetpoint) {
   EXPECT_EQ(st.sent + c.replaced + c.failed, kCount) << "a setpoint was neither sent, replaced nor counted failed";
   EXPECT_EQ(frames.size(), st.sent);
   EXPECT_LT(st.sent, kCount / 2) << "frames queued behind each other instead of being replaced";
+  std::system((kTc + " -s qdisc show dev dcv3").c_str());
   std::printf("sent %llu, replaced %llu, queue full %llu times\n", static_cast<unsigned long long>(st.sent),
               static_cast<unsigned long long>(c.replaced), static_cast<unsigned long long>(st.queue_full));
   sink.stop();
@@ -231,12 +237,12 @@ TEST(VmCan, LinkDownIsReportedAndTheSinkRecoversWhenItComesBack) {
   sink.offer(setpoint(1));
   ASSERT_EQ(collect(*rx, kIds.setpoint, 1).size(), 1U);
 
-  sh("ip link set dcv4 down");
+  sh(kIp + " link set dcv4 down");
   for (std::uint32_t i = 0; i < 5; ++i) sink.offer(setpoint(2 + i));
   EXPECT_GE(sink.counters().failed, 5U);
   EXPECT_TRUE(eventually([&] { return (sink.stats().faults & fault::kLinkDown) != 0; }));
 
-  sh("ip link set dcv4 up");
+  sh(kIp + " link set dcv4 up");
   std::vector<Received> got;
   ASSERT_TRUE(eventually([&] {
     sink.offer(setpoint(10));
@@ -251,7 +257,7 @@ TEST(VmCan, VanishedInterfaceIsReopenedWhenItReturns) {
   make_vcan("dcv5");
   CanSink sink(sink_config("dcv5"));
   ASSERT_TRUE(sink.start().has_value());
-  sh("ip link del dev dcv5");
+  sh(kIp + " link del dev dcv5");
   ASSERT_TRUE(eventually([&] {
     sink.offer(setpoint(1));
     return !sink.stats().connected;
@@ -271,7 +277,7 @@ TEST(VmCan, VanishedInterfaceIsReopenedWhenItReturns) {
 }
 
 TEST(VmCan, MissingThenDownInterfaceAtStartIsReportedAndRetried) {
-  std::system("ip link del dev dcv6 2>/dev/null");
+  std::system((kIp + " link del dev dcv6 2>/dev/null").c_str());
   CanSink sink(sink_config("dcv6"));
   auto started = sink.start();
   ASSERT_TRUE(started.has_value());
@@ -279,10 +285,10 @@ TEST(VmCan, MissingThenDownInterfaceAtStartIsReportedAndRetried) {
   EXPECT_NE((*started)->find("'dcv6' does not exist"), std::string::npos) << **started;
   sink.offer(setpoint(0));
   EXPECT_EQ(sink.counters().failed, 1U);
-  sh("ip link add dev dcv6 type vcan");
+  sh(kIp + " link add dev dcv6 type vcan");
   EXPECT_TRUE(eventually([&] { return sink.last_problem().find("is down") != std::string::npos; })) << sink.last_problem();
   EXPECT_FALSE(sink.stats().connected);
-  sh("ip link set dcv6 up");
+  sh(kIp + " link set dcv6 up");
   ASSERT_TRUE(eventually([&] { return sink.stats().connected; }));
   auto rx = listener("dcv6", {kIds.setpoint});
   ASSERT_TRUE(rx);

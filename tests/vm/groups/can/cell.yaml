@@ -5,8 +5,13 @@ duration_s: 7
 status_interval_s: 2
 setpoints: can
 sim:
-  fps: 50
+  fps: 20
   gap_between_throws_s: 0.8
+pairing:
+  max_wait_ms: 400                # emulated: a frame's partner can be this late
+tracker:
+  priority: 0
+  max_silence_ms: 400
 can:
   interface: vcan0
   thread:
@@ -16,8 +21,6 @@ robot:
     priority: 0
 detector:
   workers: 1
-  priority: 0
-tracker:
   priority: 0
 capture:
   priority: 0

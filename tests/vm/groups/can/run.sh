@@ -1,6 +1,7 @@
 #!/bin/sh
 # The can group, inside the VM: the SocketCAN driver tests (vm_can_test, GoogleTest) and a
 # simulated cell run with the appliance and the robot simulator as two processes on vcan0.
+# Programs by full path: busybox's shell prefers its own applets to same-named programs.
 # Prints one "DCVM RESULT <name> PASS|FAIL" line per test for init and the host script.
 export DCVM_SRC=/dc/src
 result() { echo "DCVM RESULT $1 $2"; }
@@ -18,8 +19,8 @@ case "$DCVM_FILTER" in
   '*'|*Cell*) ;;
   *) exit 0 ;;
 esac
-ip link add dev vcan0 type vcan && ip link set vcan0 up || { result VmCanCell.vcan0 FAIL; exit 0; }
-candump -t A -L vcan0,120:7FF,121:7FF,140:7FF > /tmp/cell-candump.log 2>&1 &
+/usr/bin/ip link add dev vcan0 type vcan && /usr/bin/ip link set vcan0 up || { result VmCanCell.vcan0 FAIL; exit 0; }
+/usr/bin/candump -L vcan0,120:7FF,121:7FF,140:7FF > /tmp/cell-candump.log 2>&1 &
 dump=$!
 dartcatch robot-sim --config cell.yaml --wait 120 > /tmp/robot.log 2>&1 &
 robot=$!

@@ -45,7 +45,7 @@ struct RunSummary {
   std::uint64_t transport_lost = 0;      // shm ring or worker queue full
   // setpoints: can — what the CAN sink saw, and what the robot reports over the bus.
   bool robot_over_can = false;
-  std::uint64_t can_sent = 0, can_queue_full = 0, can_replaced = 0, can_failed = 0, can_heartbeats = 0;
+  std::uint64_t can_sent = 0, can_queue_full = 0, can_replaced = 0, can_failed = 0, can_expired = 0, can_heartbeats = 0;
   std::uint64_t can_robot_status = 0, can_robot_status_rejected = 0, can_error_frames = 0;
   int robot_reported_throws = 0, robot_reported_catches = 0;  // modulo 64, as on the bus
   StageSummary trigger_to_can_tx;  // frame trigger -> the setpoint frame's software TX stamp

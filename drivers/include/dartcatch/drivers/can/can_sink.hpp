@@ -63,6 +63,7 @@ struct CanSinkStats {
   std::uint64_t robot_status_rejected = 0;  // bad length, CRC or field
   std::uint64_t robot_counter_skips = 0;    // robot status messages missing per the alive counter
   std::uint64_t tx_stamps = 0;              // setpoint frames with a transmit timestamp
+  std::uint64_t tx_stamps_unmatched = 0;    // setpoint stamps whose frame was no longer on record
   bool connected = false;                   // a channel is open
   std::uint8_t faults = 0;                  // fault:: bits as in the latest heartbeat
 };
