@@ -9,7 +9,12 @@ PACKAGES="
   libgtest-dev libgmock-dev
   libboost-dev
   libopencv-core-dev libopencv-imgproc-dev
+  qemu-system-x86 busybox-static cpio xz-utils binutils
+  can-utils iproute2
 "
+# The last two lines are for the kernel VM tests (tests/vm, docs/kernel-vm-tests.md): QEMU boots
+# Debian's kernel (fetched at test time, not installed) with an initramfs of busybox, cpio and
+# the test binaries; can-utils (candump, cansend) and iproute2 (ip, tc) are copied into the VM.
 
 missing=""
 for p in $PACKAGES; do

@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -144,6 +145,12 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
   const auto latencies = sink.trigger_to_tx_ns();
   ASSERT_EQ(latencies.size(), kCount);
   for (const std::int64_t l : latencies) EXPECT_GT(l, 3'000'000 - 1);  // the trigger was 3 ms before the offer
+  // The driver's own share: offer() -> software TX stamp (the 3 ms taken off again).
+  std::vector<std::int64_t> own(latencies);
+  for (auto& l : own) l -= 3'000'000;
+  std::sort(own.begin(), own.end());
+  std::printf("offer() -> CAN TX software stamp over %zu setpoints (TCG; not asserted): median %.1f us, max %.1f us\n",
+              own.size(), 1e-3 * static_cast<double>(own[own.size() / 2]), 1e-3 * static_cast<double>(own.back()));
   EXPECT_EQ(sink.counters().offered, kCount);
   EXPECT_EQ(sink.counters().failed, 0U);
   sink.stop();
