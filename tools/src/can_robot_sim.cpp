@@ -1,4 +1,4 @@
-#include "can_robot_sim.hpp"
+#include "dartcatch/tools/can_robot_sim.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -5,7 +5,7 @@
 #include <atomic>
 #include <cstdio>
 
-#include "can_robot_sim.hpp"
+#include "dartcatch/tools/can_robot_sim.hpp"
 #include "cli_args.hpp"
 #include "dartcatch/drivers/can/socketcan.hpp"
 #include "dartcatch/tools/commands.hpp"

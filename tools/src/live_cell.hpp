@@ -13,13 +13,10 @@
 #include "dartcatch/drivers/sim/sim_camera.hpp"
 #include "dartcatch/drivers/sim/sim_robot_thread.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
+#include "dartcatch/tools/can_robot_sim.hpp"  // live_cell_throws
 #include "dartcatch/tools/run_config.hpp"
 
 namespace dartcatch::tools {
-
-// The simulated cell's throws for a run: what LiveSimCell flies and what the robot simulator
-// over CAN (another process) judges catches against — both from the same configuration.
-std::vector<sim::Throw> live_cell_throws(const RunConfig& config);
 
 class LiveSimCell {
  public:

@@ -17,6 +17,10 @@
 
 namespace dartcatch::tools {
 
+// The simulated cell's throws for a run (live_cell.cpp): what the appliance's simulated cameras
+// see and what the robot simulator judges catches against — both from the same configuration.
+std::vector<sim::Throw> live_cell_throws(const RunConfig& config);
+
 struct CanRobotSimOptions {
   RunConfig config;                               // scene (throws), robot limits, can: section
   std::int64_t wait_for_clock_ns = 30'000'000'000;  // for the appliance's first sim clock frame
