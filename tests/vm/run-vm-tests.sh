@@ -56,7 +56,7 @@ append="console=ttyS0 panic=-1 quiet loglevel=3 dartcatch.groups=$groups"
 echo "run-vm-tests: booting $(cat "$kernel_dir/kernel-version") under TCG for: $*"
 # Low priority: the VM must not take the cores from whatever else runs (CI has two).
 status=0
-nice -n 19 timeout "$timeout_s" qemu-system-x86_64 -accel tcg -m 1G -smp "${DCVM_SMP:-2}" -nographic -no-reboot -nic none \
+nice -n 19 timeout "$timeout_s" qemu-system-x86_64 -accel tcg -cpu "${DCVM_CPU:-max}" -m 1G -smp "${DCVM_SMP:-2}" -nographic -no-reboot -nic none \
   -kernel "$kernel_dir/vmlinux" -initrd "$initrd" -append "$append" < /dev/null > "$console" 2>&1 || status=$?
 t3="$(date +%s.%N)"
 tr -d '\r' < "$console" | grep -v '^\s*$' || true
