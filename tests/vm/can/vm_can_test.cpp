@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -124,26 +125,39 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   const auto frames = collect(*rx, kIds.setpoint, kCount);
-  ASSERT_EQ(frames.size(), kCount);
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const auto f = decode_setpoint(frames[i].frame, kIds.setpoint);
+  // Normally one frame per offer; when the service thread held the send flag (a heartbeat) and
+  // was descheduled, the next offer replaced the waiting setpoint: then fewer frames, each the
+  // newest, and the counters say so.
+  ASSERT_FALSE(frames.empty());
+  const auto c = sink.counters();
+  const auto st = sink.stats();
+  EXPECT_EQ(frames.size(), st.sent);
+  EXPECT_EQ(st.sent + c.replaced, kCount);
+  EXPECT_EQ(c.failed, 0U);
+  std::size_t next = 0;  // frames arrive in offer order, none twice
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto f = decode_setpoint(frames[k].frame, kIds.setpoint);
     ASSERT_TRUE(f.has_value()) << describe(f.error());
-    EXPECT_NEAR(f->x_mm, offered[i].x_m * 1e3, 0.05 + 1e-9) << i;
+    std::size_t i = next;
+    while (i < offered.size() && std::fabs(offered[i].x_m * 1e3 - f->x_mm) > 0.05 + 1e-9) ++i;
+    ASSERT_LT(i, offered.size()) << "frame " << k << " is no offered setpoint (x " << f->x_mm << " mm)";
+    next = i + 1;
     EXPECT_NEAR(f->y_mm, offered[i].y_m * 1e3, 0.05 + 1e-9) << i;
-    EXPECT_EQ(f->counter, i % 16);
+    EXPECT_EQ(f->counter, k % 16) << "the alive counter counts frames sent";
     EXPECT_EQ(f->track, 5);
     EXPECT_NEAR(f->sigma_mm, 2.0, 0.25);
     EXPECT_FALSE(f->position_clamped || f->timing_clamped);
     // Time to impact is counted from the send, which lies between the offer and the receipt.
     const double latest_ms = 1e-6 * static_cast<double>(offered[i].t_impact_ns - offered[i].made_ns);
-    const double earliest_ms = 1e-6 * static_cast<double>(offered[i].t_impact_ns - frames[i].rx_ns);
+    const double earliest_ms = 1e-6 * static_cast<double>(offered[i].t_impact_ns - frames[k].rx_ns);
     EXPECT_LE(f->time_to_impact_ms, latest_ms + 0.125) << i;
     EXPECT_GE(f->time_to_impact_ms, earliest_ms - 0.125) << i;
   }
-  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps >= kCount; }))
+  EXPECT_EQ(next, offered.size()) << "the newest setpoint did not go out";
+  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps >= frames.size(); }))
       << sink.stats().tx_stamps << " matched, " << sink.stats().tx_stamps_unmatched << " unmatched";
   const auto latencies = sink.trigger_to_tx_ns();
-  ASSERT_EQ(latencies.size(), kCount);
+  ASSERT_EQ(latencies.size(), frames.size());
   for (const std::int64_t l : latencies) EXPECT_GT(l, 3'000'000 - 1);  // the trigger was 3 ms before the offer
   // The driver's own share: offer() -> software TX stamp (the 3 ms taken off again).
   std::vector<std::int64_t> own(latencies);
@@ -152,7 +166,6 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
   std::printf("offer() -> CAN TX software stamp over %zu setpoints (TCG; not asserted): median %.1f us, max %.1f us\n",
               own.size(), 1e-3 * static_cast<double>(own[own.size() / 2]), 1e-3 * static_cast<double>(own.back()));
   EXPECT_EQ(sink.counters().offered, kCount);
-  EXPECT_EQ(sink.counters().failed, 0U);
   sink.stop();
 }
 
