@@ -169,6 +169,54 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
   sink.stop();
 }
 
+TEST(VmCan, CanFdSetpointsCarryTheExtension) {
+  make_vcan("dcv9");
+  sh(kIp + " link set dcv9 down");
+  sh(kIp + " link set dcv9 mtu 72");  // CANFD_MTU: the interface carries FD frames
+  sh(kIp + " link set dcv9 up");
+  SocketCanOptions o;
+  o.interface = "dcv9";
+  o.receive_ids = {kIds.setpoint};
+  o.fd = true;
+  auto rx = SocketCanPort::open(o);
+  ASSERT_TRUE(rx.has_value()) << rx.error().message;
+  CanSinkConfig c = sink_config("dcv9");
+  c.fd = true;
+  CanSink sink(c);
+  auto started = sink.start();
+  ASSERT_TRUE(started.has_value());
+  ASSERT_FALSE(started->has_value()) << **started;
+  Setpoint s = setpoint(77);
+  s.trigger_sequence = 123456789;
+  s.track_id = 4321;
+  sink.offer(s);
+  const auto frames = collect(**rx, kIds.setpoint, 1);
+  ASSERT_EQ(frames.size(), 1U);
+  EXPECT_TRUE(frames[0].frame.fd);
+  EXPECT_EQ(frames[0].frame.len, 16);
+  const auto f = decode_setpoint(frames[0].frame, kIds.setpoint);
+  ASSERT_TRUE(f.has_value()) << describe(f.error());
+  EXPECT_TRUE(f->extended);
+  EXPECT_EQ(f->trigger_sequence, 123456789U);
+  EXPECT_EQ(f->track_id, 4321);
+  EXPECT_EQ(f->sequence, 77);
+  EXPECT_NEAR(f->x_mm, s.x_m * 1e3, 0.05 + 1e-9);
+  sink.stop();
+
+  // A classic-only interface refuses an FD sink at start with a message saying why.
+  make_vcan("dcv10");
+  sh(kIp + " link set dcv10 down");
+  sh(kIp + " link set dcv10 mtu 16");  // CAN_MTU: classic frames only (vcan's default is FD)
+  sh(kIp + " link set dcv10 up");
+  c.interface = "dcv10";
+  CanSink classic(c);
+  auto refused = classic.start();
+  ASSERT_TRUE(refused.has_value());
+  ASSERT_TRUE(refused->has_value());
+  EXPECT_NE((*refused)->find("does not carry CAN FD"), std::string::npos) << **refused;
+  classic.stop();
+}
+
 TEST(VmCan, CandumpShowsTheSetpointsAndTheDbcDecodesACapturedFrame) {
   make_vcan("dcv2");
   auto rx = listener("dcv2", {kIds.setpoint});
