@@ -13,12 +13,12 @@ constexpr const char* kUsage =
     "Real-time stereo vision for a dart-catching robot cell.\n"
     "\n"
     "commands:\n"
-    "  run      the appliance, live (default: the simulated stereo cell and robot)\n"
-    "  robot-sim the robot on the CAN bus, simulated (for `run` with setpoints: can)\n"
-    "  demo     simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
-    "  sim      render a simulated stereo dart cell into a recording\n"
-    "  replay   run the detector and tracker over a recording, write hit predictions\n"
-    "  eval     score hit predictions against a recording's true impacts\n";
+    "  run        the appliance, live (default: the simulated stereo cell and robot)\n"
+    "  robot-sim  the robot on the CAN bus, simulated (for `run` with setpoints: can)\n"
+    "  demo       simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
+    "  sim        render a simulated stereo dart cell into a recording\n"
+    "  replay     run the detector and tracker over a recording, write hit predictions\n"
+    "  eval       score hit predictions against a recording's true impacts\n";
 }  // namespace
 
 int main(int argc, char** argv) {
