@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <mutex>
 #include <thread>
@@ -113,21 +114,38 @@ TEST(CanSink, SendsEncodedSetpointsWithCountingAliveCounter) {
   auto started = sink.start();
   ASSERT_TRUE(started.has_value());
   EXPECT_FALSE(started->has_value()) << **started;
-  for (std::uint32_t i = 0; i < 20; ++i) sink.offer(setpoint(i, 0.001 * i));
+  std::vector<Setpoint> offered;
+  for (std::uint32_t i = 0; i < 20; ++i) {
+    offered.push_back(setpoint(i, 0.001 * i));
+    sink.offer(offered.back());
+  }
+  // The last one may still be on its way from the service thread.
+  ASSERT_TRUE(eventually([&] { return bus.sent_with(0x120).size() + sink.counters().replaced == 20; }));
+  const std::int64_t checked_ns = monotonic_now_ns();
+  // One frame per offer, except when the service thread held the send flag at that moment: then
+  // the next offer replaced the waiting setpoint (newest wins), and the counters say so.
   const auto frames = bus.sent_with(0x120);
-  ASSERT_EQ(frames.size(), 20U);
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const auto f = decode_setpoint(frames[i], 0x120);
+  ASSERT_FALSE(frames.empty());
+  const auto c = sink.counters();
+  EXPECT_EQ(c.offered, 20U);
+  EXPECT_EQ(frames.size() + c.replaced, 20U);
+  EXPECT_EQ(c.failed, 0U);
+  double last_x = -1.0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto f = decode_setpoint(frames[k], 0x120);
     ASSERT_TRUE(f.has_value()) << describe(f.error());
-    EXPECT_NEAR(f->x_mm, static_cast<double>(i), 0.05);
-    EXPECT_EQ(f->counter, i % 16);
+    EXPECT_GT(f->x_mm, last_x) << "frames out of offer order";
+    EXPECT_NEAR(f->x_mm, std::round(f->x_mm), 0.05) << "not an offered setpoint";  // offered x: whole mm
+    last_x = f->x_mm;
+    EXPECT_EQ(f->counter, k % 16);
     EXPECT_EQ(f->track, 3);
-    EXPECT_NEAR(f->time_to_impact_ms, 300.0, 5.0);
+    // Counted from the send: between the offer and now.
+    const Setpoint& s = offered[static_cast<std::size_t>(std::lround(f->x_mm))];
+    EXPECT_LE(f->time_to_impact_ms, 1e-6 * static_cast<double>(s.t_impact_ns - s.made_ns) + 0.125);
+    EXPECT_GE(f->time_to_impact_ms, 1e-6 * static_cast<double>(s.t_impact_ns - checked_ns) - 0.125);
     EXPECT_NEAR(f->sigma_mm, 1.0, 0.25);
   }
-  EXPECT_EQ(sink.counters().offered, 20U);
-  EXPECT_EQ(sink.counters().replaced, 0U);
-  EXPECT_EQ(sink.counters().failed, 0U);
+  EXPECT_NEAR(last_x, 19.0, 0.05) << "the newest setpoint did not go out";
   EXPECT_TRUE(eventually([&] { return !bus.sent_with(0x121).empty(); })) << "no heartbeat";
   sink.stop();
 }
@@ -142,21 +160,26 @@ TEST(CanSink, FullQueueHoldsOnlyTheNewestAndSendsItWhenThereIsRoom) {
   }
   for (std::uint32_t i = 0; i < 50; ++i) sink.offer(setpoint(i, 0.002 * i));
   EXPECT_TRUE(bus.sent_with(0x120).empty());
-  EXPECT_GE(sink.stats().queue_full, 50U);
+  EXPECT_GE(sink.stats().queue_full, 1U);
   {
     std::lock_guard lock(bus.mutex);
     bus.answer = SendStatus::sent;
   }
-  ASSERT_TRUE(eventually([&] { return !bus.sent_with(0x120).empty(); })) << "the held setpoint never left";
+  ASSERT_TRUE(eventually([&] {
+    const auto sent = bus.sent_with(0x120);
+    return !sent.empty() && std::fabs(decode_setpoint(sent.back(), 0x120).value().x_mm - 98.0) < 0.05;
+  })) << "the newest setpoint (49) never left";
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const auto frames = bus.sent_with(0x120);
-  ASSERT_EQ(frames.size(), 1U) << "only the newest setpoint may leave";
-  const auto f = decode_setpoint(frames[0], 0x120);
+  // Only the newest leaves — plus, at most, the one a sender had in its hands (taken, not yet
+  // handed to the port) when the queue got room: that one was in flight, not waiting.
+  ASSERT_LE(frames.size(), 2U);
+  const auto f = decode_setpoint(frames.back(), 0x120);
   ASSERT_TRUE(f.has_value());
   EXPECT_NEAR(f->x_mm, 98.0, 0.05);  // setpoint 49
   const auto c = sink.counters();
   EXPECT_EQ(c.offered, 50U);
-  EXPECT_EQ(c.replaced, 49U);
+  EXPECT_EQ(c.replaced + frames.size(), 50U);
   EXPECT_EQ(c.failed, 0U);
   sink.stop();
 }
@@ -170,14 +193,16 @@ TEST(CanSink, LinkDownCountsFailuresRaisesTheFaultAndRecovers) {
     bus.answer = SendStatus::link_down;
   }
   for (std::uint32_t i = 0; i < 5; ++i) sink.offer(setpoint(i, 0.0));
-  EXPECT_EQ(sink.counters().failed, 5U);
+  // Each refused (failed) or, if the service thread held the send flag, replaced by the next.
+  EXPECT_TRUE(eventually([&] { return sink.counters().failed + sink.counters().replaced == 5; }));
+  EXPECT_GE(sink.counters().failed, 1U);
   EXPECT_TRUE(eventually([&] { return (sink.stats().faults & fault::kLinkDown) != 0; }));
   {
     std::lock_guard lock(bus.mutex);
     bus.answer = SendStatus::sent;
   }
   sink.offer(setpoint(5, 0.05));
-  ASSERT_EQ(bus.sent_with(0x120).size(), 1U);
+  ASSERT_TRUE(eventually([&] { return bus.sent_with(0x120).size() == 1; }));
   EXPECT_TRUE(eventually([&] { return (sink.stats().faults & fault::kLinkDown) == 0; }));
   // The heartbeat told the robot: at least one says fault, a later one does not.
   bool saw_fault = false, saw_recovered = false;
@@ -200,18 +225,20 @@ TEST(CanSink, LinkDownCountsFailuresRaisesTheFaultAndRecovers) {
 TEST(CanSink, MissingInterfaceAtStartIsReportedAndRetried) {
   Bus bus;
   bus.opens_to_fail = 3;
-  CanSink sink(fast_config(), opener_for(bus));
+  CanSinkConfig config = fast_config();
+  config.reopen_period_ns = 50'000'000;  // the first offer surely finds no channel
+  CanSink sink(config, opener_for(bus));
   auto started = sink.start();
   ASSERT_TRUE(started.has_value());
   ASSERT_TRUE(started->has_value());
   EXPECT_NE((*started)->find("vcan9"), std::string::npos);
-  sink.offer(setpoint(0, 0.0));  // nowhere to go: counted, never blocks
-  EXPECT_EQ(sink.counters().failed, 1U);
+  sink.offer(setpoint(0, 0.0));  // nowhere to go: counted (by whichever thread sends), never blocks
+  EXPECT_TRUE(eventually([&] { return sink.counters().failed == 1; }));
   ASSERT_TRUE(eventually([&] { return sink.stats().connected; }));
   EXPECT_GE(sink.stats().open_failures, 3U);
   EXPECT_GE(sink.stats().reopened, 1U);
   sink.offer(setpoint(1, 0.01));
-  EXPECT_EQ(bus.sent_with(0x120).size(), 1U);
+  EXPECT_TRUE(eventually([&] { return bus.sent_with(0x120).size() == 1; }));
   sink.stop();
 }
 
@@ -224,7 +251,7 @@ TEST(CanSink, InterfaceThatDisappearsIsReopened) {
     bus.answer = SendStatus::no_device;
   }
   sink.offer(setpoint(0, 0.0));
-  EXPECT_EQ(sink.counters().failed, 1U);
+  EXPECT_TRUE(eventually([&] { return sink.counters().failed == 1; }));
   {
     std::lock_guard lock(bus.mutex);
     bus.answer = SendStatus::sent;
@@ -235,7 +262,7 @@ TEST(CanSink, InterfaceThatDisappearsIsReopened) {
   }));
   ASSERT_TRUE(eventually([&] { return sink.stats().connected; }));
   sink.offer(setpoint(1, 0.01));
-  EXPECT_EQ(bus.sent_with(0x120).size(), 1U);
+  EXPECT_TRUE(eventually([&] { return bus.sent_with(0x120).size() == 1; }));
   sink.stop();
 }
 

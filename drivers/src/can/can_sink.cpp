@@ -84,25 +84,32 @@ void CanSink::stop() noexcept {
 }
 
 void CanSink::lock_tx() noexcept {
-  while (busy_.exchange(true, std::memory_order_acquire)) std::this_thread::yield();
+  while (busy_.exchange(true, std::memory_order_seq_cst)) std::this_thread::yield();
 }
 
-void CanSink::unlock_tx() noexcept { busy_.store(false, std::memory_order_release); }
+// Letting go of the flag on the service thread: a setpoint offered meanwhile goes out now.
+void CanSink::unlock_tx() noexcept {
+  busy_.store(false, std::memory_order_seq_cst);
+  if (kick_.load(std::memory_order_seq_cst)) try_drain();
+}
 
 void CanSink::offer(const setpoint::Setpoint& setpoint) noexcept {
   mailbox_.offer(setpoint);
   last_offer_ns_.store(setpoint.made_ns, std::memory_order_relaxed);
+  kick_.store(true, std::memory_order_seq_cst);
   try_drain();
 }
 
+// Sequentially consistent on kick_ and busy_ (Dekker): if this thread finds the flag taken, the
+// holder's release of it comes later in the single total order, so the holder's look at kick_
+// after letting go sees this setpoint and sends it — it cannot be left waiting for a timeout.
 void CanSink::try_drain() noexcept {
-  // Two rounds: a setpoint offered while the other thread was finishing is picked up by
-  // whichever thread sees it after letting go of the flag.
   for (int round = 0; round < 2; ++round) {
-    if (busy_.exchange(true, std::memory_order_acquire)) return;
+    if (busy_.exchange(true, std::memory_order_seq_cst)) return;
+    kick_.store(false, std::memory_order_seq_cst);
     drain_locked();
-    busy_.store(false, std::memory_order_release);
-    if (!mailbox_.pending()) return;
+    busy_.store(false, std::memory_order_seq_cst);
+    if (!kick_.load(std::memory_order_seq_cst)) return;
   }
 }
 
@@ -345,7 +352,6 @@ void CanSink::run() noexcept {
     }
     drain_locked();
     unlock_tx();
-    if (mailbox_.pending()) try_drain();
   }
 }
 

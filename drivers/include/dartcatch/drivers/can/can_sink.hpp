@@ -119,6 +119,7 @@ class CanSink final : public setpoint::SetpointSink {
   CanPortOpener opener_;
   setpoint::InProcessSink mailbox_;
   std::atomic<bool> busy_{false};
+  std::atomic<bool> kick_{false};  // a setpoint was offered that the flag's holder must send
   // Owned by whoever holds busy_:
   std::unique_ptr<CanPort> port_;
   std::optional<setpoint::Setpoint> held_;
