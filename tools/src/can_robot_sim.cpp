@@ -113,8 +113,8 @@ Result<CanRobotSimReport> run_can_robot_sim(can::CanPort& port, const CanRobotSi
 
   for (;;) {
     const std::int64_t now = monotonic_now_ns();
-    if (stopping(o)) break;
-    if (!open_ended && reported == throws.size() && now > last_impact + o.linger_ns) break;
+    // Whatever arrived is read before deciding to stop, so every frame sent is counted.
+    const bool last_round = stopping(o) || (!open_ended && reported == throws.size() && now > last_impact + o.linger_ns);
 
     std::optional<setpoint::Setpoint> target;
     while (auto r = port.receive()) {
@@ -152,6 +152,7 @@ Result<CanRobotSimReport> run_can_robot_sim(can::CanPort& port, const CanRobotSi
         }
       }
     }
+    if (last_round) break;
     robot.advance(now, target);
     while (reported < robot.outcomes().size()) say(o, outcome_line(robot.outcomes()[reported++]));
     if (have_target && now > last_target_impact + o.config.robot.return_after_ns) have_target = false;

@@ -24,7 +24,7 @@ std::vector<sim::Throw> live_cell_throws(const RunConfig& config);
 struct CanRobotSimOptions {
   RunConfig config;                               // scene (throws), robot limits, can: section
   std::int64_t wait_for_clock_ns = 30'000'000'000;  // for the appliance's first sim clock frame
-  std::int64_t linger_ns = 300'000'000;           // after the last throw, before the report
+  std::int64_t linger_ns = 500'000'000;           // after the last throw, before the report
   std::int64_t period_ns = 1'000'000;             // control period
   const std::atomic<bool>* stop = nullptr;        // ends the run early (SIGINT/SIGTERM)
   std::function<void(const std::string&)> say;    // progress lines (one per throw, events)
