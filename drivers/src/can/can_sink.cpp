@@ -286,6 +286,7 @@ void CanSink::handle_stamp(const TxStamp& s) {
     if (r.key.load(std::memory_order_relaxed) != key) continue;  // overwritten meanwhile
     std::lock_guard lock(mutex_);
     ++stats_.tx_stamps;
+    if (s.hardware_ns != 0) ++stats_.tx_hardware_stamps;
     if (trigger_ns != 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(s.software_ns - trigger_ns);
     return;
   }

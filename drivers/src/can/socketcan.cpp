@@ -69,7 +69,7 @@ void read_stamps(msghdr& msg, std::int64_t& software_ns, std::int64_t& hardware_
       timespec ts[3];
       std::memcpy(ts, CMSG_DATA(c), sizeof ts);
       software_ns = realtime_to_monotonic(ts[0]);
-      hardware_ns = realtime_to_monotonic(ts[2]);
+      hardware_ns = static_cast<std::int64_t>(ts[2].tv_sec) * 1'000'000'000 + ts[2].tv_nsec;
     }
   }
 }

@@ -39,8 +39,9 @@ struct Received {
   BusEvent event;
 };
 
-// The kernel's record that a frame left: a software stamp (when the driver handed it on) and,
-// where the adapter has it, a hardware stamp. Both converted to CLOCK_MONOTONIC.
+// The kernel's record that a frame left: a software stamp (when the driver handed it on),
+// converted to CLOCK_MONOTONIC, and, where the adapter has it, a hardware stamp in the
+// adapter's own clock (raw, as the kernel gives it).
 struct TxStamp {
   CanFrame frame;
   std::int64_t software_ns = 0;  // 0: none

@@ -64,6 +64,9 @@ struct CanSinkStats {
   std::uint64_t robot_counter_skips = 0;    // robot status messages missing per the alive counter
   std::uint64_t tx_stamps = 0;              // setpoint frames with a transmit timestamp
   std::uint64_t tx_stamps_unmatched = 0;    // setpoint stamps whose frame was no longer on record
+  // Of the matched ones, with a hardware stamp too (the adapter's clock, not comparable with
+  // the host's: counted, not used for the latency, which is software stamp - trigger).
+  std::uint64_t tx_hardware_stamps = 0;
   bool connected = false;                   // a channel is open
   std::uint8_t faults = 0;                  // fault:: bits as in the latest heartbeat
 };
