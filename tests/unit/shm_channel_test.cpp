@@ -97,6 +97,42 @@ TEST_F(ShmChannel, MovedLoanReturnsOnlyOnce) {
   EXPECT_EQ(publisher->free_slots(), 4u);
 }
 
+// A detached loan keeps its slot out of the pool with no handle; reattach() makes it a Loan
+// again exactly once, and refuses slots that are free, published, or out of range.
+TEST_F(ShmChannel, ADetachedLoanStaysOutOfThePoolUntilReattachedOnce) {
+  Subscriber reader = subscribe();
+  auto a = publisher->loan();
+  ASSERT_TRUE(a.has_value());
+  {
+    auto handle = std::move(a);  // the handle, detached, returns nothing when it goes
+    const std::uint32_t detached = std::move(*handle).detach();
+    a = publisher->reattach(detached);  // reattached at once ...
+    ASSERT_TRUE(a.has_value());
+  }
+  const std::uint32_t slot = std::move(*a).detach();  // ... and detached again
+  EXPECT_EQ(publisher->free_slots(), 3u);
+  auto again = publisher->reattach(slot);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->slot(), slot);
+  again->header().trigger_sequence = 7;
+  publisher->publish(std::move(*again));
+  EXPECT_EQ(publisher->reattach(slot).error(), ShmError::not_detached) << "published: held by the reader";
+  auto sample = reader.take();
+  ASSERT_TRUE(sample.has_value());
+  EXPECT_EQ(sample->header().trigger_sequence, 7u);
+  EXPECT_TRUE(sample->release().has_value());
+  EXPECT_EQ(publisher->free_slots(), 4u);
+  EXPECT_EQ(publisher->reattach(slot).error(), ShmError::not_detached) << "free";
+  EXPECT_EQ(publisher->reattach(4).error(), ShmError::not_detached) << "no such slot";
+  {
+    auto b = publisher->loan();
+    ASSERT_TRUE(b.has_value());
+    const std::uint32_t s = std::move(*b).detach();
+    EXPECT_TRUE(publisher->reattach(s).has_value());  // dropped at once: back to the pool
+  }
+  EXPECT_EQ(publisher->free_slots(), 4u);
+}
+
 TEST_F(ShmChannel, PublishWithoutReadersFreesTheSlot) {
   publish_sequence(1);
   EXPECT_EQ(publisher->free_slots(), 4u);

@@ -14,16 +14,14 @@ void CaptureHandler::on_frame(const camera::CapturedFrame& frame) noexcept { sta
 
 void LivePipeline::State::publish_frame(int camera_index, const camera::CapturedFrame& frame) noexcept {
   const hot_path::HotScope hot;  // this is the camera's thread, but our code
-  std::vector<std::optional<shm::Loan>>& held = loans[static_cast<std::size_t>(camera_index)];
-  if (frame.buffer_id >= held.size() || !held[frame.buffer_id]) {
+  shm::Publisher& publisher = publishers[static_cast<std::size_t>(camera_index)];
+  auto loan = publisher.reattach(frame.buffer_id);
+  if (!loan) {
     // Not a slot this camera was given: nothing to publish, but the frame is not lost silently.
     counters.frames_lost_in_transport.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  shm::Loan loan = std::move(*held[frame.buffer_id]);
-  held[frame.buffer_id].reset();
-
-  shm::FrameHeader& h = loan.header();
+  shm::FrameHeader& h = loan->header();
   h.trigger_sequence = static_cast<std::uint64_t>(frame.trigger_sequence);
   h.trigger_ns = static_cast<std::uint64_t>(frame.trigger_ns);
   h.exposure_start_ns = static_cast<std::uint64_t>(frame.exposure_start_ns);
@@ -42,7 +40,7 @@ void LivePipeline::State::publish_frame(int camera_index, const camera::Captured
 
   counters.frames_captured.fetch_add(1, std::memory_order_relaxed);
   if (frame.status != camera::FrameStatus::complete) counters.frames_incomplete.fetch_add(1, std::memory_order_relaxed);
-  publishers[static_cast<std::size_t>(camera_index)].publish(std::move(loan));
+  publisher.publish(std::move(*loan));
   // Only the frame's worker is woken; the others release it when they next look (their own
   // next frame or their wait slice), which needs no hurry: the pool has many frames' slots.
   const std::uint64_t f = static_cast<std::uint64_t>(frame.trigger_sequence) * static_cast<std::uint64_t>(camera_count) +
@@ -56,7 +54,6 @@ void LivePipeline::State::capture_loop(int camera_index) {
   note_warnings(place_this_thread(placement));
   camera::Camera& camera = *cameras[static_cast<std::size_t>(camera_index)];
   shm::Publisher& publisher = publishers[static_cast<std::size_t>(camera_index)];
-  std::vector<std::optional<shm::Loan>>& held = loans[static_cast<std::size_t>(camera_index)];
   threads_ready.fetch_add(1);
   hot_path::mark_this_thread_hot();
 
@@ -70,9 +67,9 @@ void LivePipeline::State::capture_loop(int camera_index) {
       const std::uint32_t slot = loan->slot();
       const auto payload = loan->payload();
       const camera::FrameBuffer buffer{reinterpret_cast<std::uint8_t*>(payload.data()), payload.size(), slot};
-      held[slot].emplace(std::move(*loan));  // before the camera can deliver it
+      std::move(*loan).detach();  // before the camera can deliver it
       if (!camera.queue_buffer(buffer)) {
-        held[slot].reset();  // the camera is full: the slot returns to the pool
+        (void)publisher.reattach(slot);  // the camera is full: the slot returns to the pool
         break;
       }
     }

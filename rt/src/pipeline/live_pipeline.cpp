@@ -73,7 +73,6 @@ Result<std::unique_ptr<LivePipeline>> LivePipeline::create(const LivePipelineCon
     auto publisher = shm::Publisher::create(segment_name(config, c), segment);
     if (!publisher) return fail("live pipeline: camera " + std::to_string(c) + ": " + publisher.error().message);
     s.publishers.push_back(std::move(*publisher));
-    s.loans.emplace_back(segment.slot_count);
     s.capture_handlers.push_back(std::make_unique<CaptureHandler>(s, c));
     s.cameras[static_cast<std::size_t>(c)]->set_frame_handler(s.capture_handlers.back().get());
   }
@@ -135,9 +134,9 @@ void LivePipeline::stop() {
   s.threads.clear();
   // Buffers the cameras still held go back to the pool.
   for (int c = 0; c < s.camera_count; ++c) {
-    while (s.cameras[static_cast<std::size_t>(c)]->take_back_buffer()) {
+    while (const auto buffer = s.cameras[static_cast<std::size_t>(c)]->take_back_buffer()) {
+      (void)s.publishers[static_cast<std::size_t>(c)].reattach(buffer->id);  // dropped: back to the pool
     }
-    for (auto& loan : s.loans[static_cast<std::size_t>(c)]) loan.reset();
   }
   s.started = false;
 }

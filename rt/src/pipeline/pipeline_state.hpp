@@ -69,14 +69,11 @@ struct LivePipeline::State {
   int camera_count = 0;
   int worker_count = 0;
 
-  // Per camera. The capture thread loans slots and hands them to the camera; the camera's
-  // delivery thread (CaptureHandler) publishes them. Loaning (the pool's free list) and
-  // publishing (the readers' rings) touch different parts of the channel, so one thread each
-  // is safe. loans[c][slot] is filled by the capture thread before the camera gets the slot and
-  // emptied by the handler before it publishes: one owner at a time, handed over through the
-  // camera's buffer queue and, back, through the pool.
+  // Per camera. The capture thread loans slots and hands them to the camera, detached (by slot
+  // index only); the camera's delivery thread (CaptureHandler) reattaches and publishes them.
+  // Loaning (the pool's free list) and publishing (the readers' rings) touch different parts
+  // of the channel, so one thread each is safe, and no Loan object is shared between them.
   std::vector<shm::Publisher> publishers;
-  std::vector<std::vector<std::optional<shm::Loan>>> loans;
   std::vector<std::unique_ptr<CaptureHandler>> capture_handlers;
   std::vector<std::vector<shm::Subscriber>> subscribers;  // [worker][camera]; that worker
   std::vector<Detector> detectors;                        // per worker; that worker

@@ -44,6 +44,14 @@ class Loan {
     return ::new (view_->payload(slot_)) T();
   }
   std::uint32_t slot() const noexcept { return slot_; }
+  // Ends this handle without returning the slot: it stays loaned to the producer, known by its
+  // index only, until Publisher::reattach(index) makes it a Loan again. For slots handed to a
+  // device (a camera's buffer queue) and given back on another thread, so no Loan object has
+  // to travel between threads.
+  std::uint32_t detach() && noexcept {
+    view_ = nullptr;
+    return slot_;
+  }
 
  private:
   friend class Publisher;
@@ -72,6 +80,17 @@ class Publisher {
       return std::unexpected(ShmError::pool_exhausted);
     }
     view_->slots[slot].holders.store(detail::producer_bit, std::memory_order_relaxed);
+    return Loan(view_.get(), slot);
+  }
+
+  // A detached loan's slot as a Loan again (any thread of the producer's process). Fails with
+  // not_detached when the slot is not loaned and unpublished — nothing is changed then. The
+  // caller must reattach each detached slot once.
+  ShmResult<Loan> reattach(std::uint32_t slot) noexcept {
+    if (slot >= view_->slot_count ||
+        view_->slots[slot].holders.load(std::memory_order_acquire) != detail::producer_bit) {
+      return std::unexpected(ShmError::not_detached);
+    }
     return Loan(view_.get(), slot);
   }
 

@@ -13,6 +13,7 @@ enum class ShmError : std::uint8_t {
   segment_retired,   // the producer re-created the segment; re-attach by name
   not_attached,      // the handle is empty (moved from, or the reader was reclaimed)
   double_release,    // a reader released a slot it does not hold
+  not_detached,      // reattach(): the slot is not a detached loan of this producer
 };
 
 template <class T>
@@ -25,6 +26,7 @@ constexpr std::string_view to_string(ShmError e) noexcept {
     case ShmError::segment_retired: return "segment retired";
     case ShmError::not_attached: return "not attached";
     case ShmError::double_release: return "double release";
+    case ShmError::not_detached: return "not a detached loan";
   }
   return "unknown";
 }
