@@ -7,6 +7,8 @@ setpoints: can
 sim:
   fps: 20
   gap_between_throws_s: 0.8
+  sensor_thread:
+    priority: 0
 pairing:
   max_wait_ms: 400                # emulated: a frame's partner can be this late
 tracker:
@@ -22,5 +24,6 @@ robot:
 detector:
   workers: 1
   priority: 0
+  wake_ahead_ms: 0                # sleep between frames: polling would eat the emulated CPU
 capture:
   priority: 0
