@@ -1,6 +1,7 @@
 # The simulated cell over vcan0 inside the test VM: `dartcatch run` (appliance, setpoints: can)
 # and `dartcatch robot-sim` (the robot) read this same file. Slower than the defaults because
-# the VM's CPU is emulated (TCG); real-time priorities off, the VM has one CPU.
+# the VM's two CPUs are emulated (TCG); real-time priorities and polling off, so no thread can
+# starve the others of the little CPU there is.
 duration_s: 7
 status_interval_s: 2
 setpoints: can
