@@ -23,7 +23,7 @@ void on_signal(int) { g_stop.store(true); }
 
 int run_robot_sim(Args args) {
   std::string config_file, interface;
-  double duration = -1.0, wait_s = 30.0;
+  double duration = -1.0, wait_s = 30.0, period_ms = 1.0;
   ArgParser parser("dartcatch robot-sim",
                    "The robot on the CAN bus, simulated: decodes setpoints, moves a virtual board (6 g by default),\n"
                    "reports per throw whether the dart hit the moved board's bull, and answers with robot status\n"
@@ -33,6 +33,8 @@ int run_robot_sim(Args args) {
   parser.option("can", &interface, "CAN interface (default: the configuration's can.interface)");
   parser.option("duration", &duration, "the appliance's run duration, s (default: the configuration's duration_s)");
   parser.option("wait", &wait_s, "wait this long for the appliance's first sim clock frame, s");
+  parser.option("period-ms", &period_ms,
+                "control period, ms (the board's motion is exact at any period; a setpoint takes effect at the next one)");
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
 
   RunConfig config;
@@ -43,6 +45,10 @@ int run_robot_sim(Args args) {
       return 2;
     }
     config = std::move(*loaded);
+  }
+  if (!(period_ms >= 0.05 && period_ms <= 100.0)) {
+    std::fprintf(stderr, "dartcatch robot-sim: --period-ms must be 0.05..100, got %g\n", period_ms);
+    return 2;
   }
   if (!interface.empty()) config.can.interface = interface;
   if (duration >= 0.0) config.duration_s = duration;
@@ -68,6 +74,7 @@ int run_robot_sim(Args args) {
   CanRobotSimOptions o;
   o.config = config;
   o.wait_for_clock_ns = static_cast<std::int64_t>(wait_s * 1e9);
+  o.period_ns = static_cast<std::int64_t>(period_ms * 1e6);
   o.stop = &g_stop;
   o.say = [](const std::string& line) {
     std::printf("robot-sim: %s\n", line.c_str());

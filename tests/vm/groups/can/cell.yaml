@@ -6,7 +6,7 @@ duration_s: 7
 status_interval_s: 2
 setpoints: can
 sim:
-  fps: 20
+  fps: 15
   gap_between_throws_s: 0.8
   sensor_thread:
     priority: 0

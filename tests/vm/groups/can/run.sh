@@ -22,7 +22,7 @@ esac
 /usr/bin/ip link add dev vcan0 type vcan && /usr/bin/ip link set vcan0 up || { result VmCanCell.vcan0 FAIL; exit 0; }
 /usr/bin/candump -L vcan0,120:7FF,121:7FF,140:7FF > /tmp/cell-candump.log 2>&1 &
 dump=$!
-dartcatch robot-sim --config cell.yaml --wait 120 > /tmp/robot.log 2>&1 &
+dartcatch robot-sim --config cell.yaml --wait 120 --period-ms 4 > /tmp/robot.log 2>&1 &
 robot=$!
 dartcatch run --config cell.yaml --summary-json /tmp/summary.json > /tmp/run.log 2>&1
 run_rc=$?
