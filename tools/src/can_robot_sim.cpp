@@ -128,9 +128,14 @@ Result<CanRobotSimReport> run_can_robot_sim(can::CanPort& port, const CanRobotSi
           continue;
         }
         int lost = 0;
-        if (counter_check.check(f->counter, &lost) == can::CounterVerdict::skipped) {
+        const can::CounterVerdict verdict = counter_check.check(f->counter, &lost);
+        if (verdict == can::CounterVerdict::skipped) {
           report.setpoints_missing += static_cast<std::uint64_t>(lost);
           flags |= can::robot_flag::kSetpointSkipped;
+          say(o, "setpoint alive counter " + std::to_string(f->counter) + ": " + std::to_string(lost) +
+                     " setpoint(s) missing before it");
+        } else if (verdict == can::CounterVerdict::repeated) {
+          say(o, "setpoint alive counter " + std::to_string(f->counter) + " repeated");
         }
         ++report.setpoints_received;
         ack = f->counter;

@@ -33,10 +33,13 @@ echo "--- dartcatch run (appliance) ---"
 cat /tmp/run.log
 echo "--- dartcatch robot-sim ---"
 cat /tmp/robot.log
-echo "--- candump vcan0: first frames of each kind, and the count ---"
-grep -m 3 ' 120#' /tmp/cell-candump.log
+echo "--- candump vcan0: the setpoint frames (up to 40), the first heartbeats and robot status frames, counts ---"
+grep ' 120#' /tmp/cell-candump.log | head -n 40
 grep -m 2 ' 121#' /tmp/cell-candump.log
 grep -m 2 ' 140#' /tmp/cell-candump.log
+echo "kernel counters (a dropped frame would show here):"
+/usr/bin/ip -s link show vcan0
+echo "softnet_stat (hex: processed, dropped, ...): $(cut -d' ' -f1-2 /proc/net/softnet_stat | tr '\n' ';')"
 echo "candump: $(grep -c ' 120#' /tmp/cell-candump.log) setpoint, $(grep -c ' 121#' /tmp/cell-candump.log) heartbeat, $(grep -c ' 140#' /tmp/cell-candump.log) robot status frames"
 [ "$run_rc" = 0 ] && result VmCanCell.ApplianceRunEnds PASS || result VmCanCell.ApplianceRunEnds FAIL
 if [ "$robot_rc" = 0 ] && grep -q '^robot-sim: catch report: ' /tmp/robot.log; then
