@@ -28,7 +28,7 @@ fi
 
 say "downloading $pkg $version (about 70 MB, once)"
 work="$(mktemp -d "$cache/download.XXXXXX")"
-chmod 0755 "$work"  # apt-get download hands the file to the _apt user
+chmod 0777 "$work"  # apt-get download writes as the _apt user
 trap 'rm -rf "$work"' EXIT
 if ! (cd "$work" && apt-get download -q "$pkg=$version" >&2); then
   say "download failed; updating the package lists and trying again"
