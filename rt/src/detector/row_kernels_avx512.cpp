@@ -35,12 +35,14 @@ struct Vectors {
   return v;
 }
 
-// lo*C < 60 d < hi*C in the lanes of `in`.
-[[gnu::always_inline]] inline __mmask32 hue_test(__mmask32 in, __m512i d, __m512i chroma, __m512i lo,
-                                                 __m512i hi, __m512i sixty) {
+// lo*C < 60 d < hi*C. The tests of a pixel are made side by side and and-ed at the end: chained
+// as masked compares, each waited for the one before (a compare into a mask takes 3 cycles),
+// and a 128-pixel row — two iterations — had nothing else to overlap them with.
+[[gnu::always_inline]] inline __mmask32 hue_test(__m512i d, __m512i chroma, __m512i lo, __m512i hi, __m512i sixty) {
   const __m512i d60 = _mm512_mullo_epi16(d, sixty);
-  const __mmask32 above = _mm512_mask_cmplt_epi16_mask(in, _mm512_mullo_epi16(lo, chroma), d60);
-  return _mm512_mask_cmplt_epi16_mask(above, d60, _mm512_mullo_epi16(hi, chroma));
+  const __mmask32 above = _mm512_cmplt_epi16_mask(_mm512_mullo_epi16(lo, chroma), d60);
+  const __mmask32 below = _mm512_cmplt_epi16_mask(d60, _mm512_mullo_epi16(hi, chroma));
+  return static_cast<__mmask32>(above & below);
 }
 
 // The criterion for 32 windows given their doubled channels (row_kernels.hpp, ColourForm).
@@ -51,49 +53,50 @@ template <ColourForm kForm>
                                                    const Vectors& v) {
   if constexpr (kForm == ColourForm::blue_low_red) {
     const __m512i chroma = _mm512_sub_epi16(b2, r2);
-    __mmask32 in = _mm512_mask_cmpge_epi16_mask(valued, b2, g2);
-    in = _mm512_mask_cmpge_epi16_mask(in, chroma, v.chroma_min);
-    return hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    const __mmask32 blue_max = _mm512_cmpge_epi16_mask(b2, g2);
+    const __mmask32 coloured = _mm512_cmpge_epi16_mask(chroma, v.chroma_min);
+    const __mmask32 hue = hue_test(_mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    return static_cast<__mmask32>((valued & blue_max) & (coloured & hue));
   } else if constexpr (kForm == ColourForm::blue_low_green) {
     const __m512i chroma = _mm512_sub_epi16(b2, g2);
-    __mmask32 in = _mm512_mask_cmpge_epi16_mask(valued, b2, r2);
-    in = _mm512_mask_cmpge_epi16_mask(in, chroma, v.chroma_min);
-    return hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    const __mmask32 blue_max = _mm512_cmpge_epi16_mask(b2, r2);
+    const __mmask32 coloured = _mm512_cmpge_epi16_mask(chroma, v.chroma_min);
+    const __mmask32 hue = hue_test(_mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    return static_cast<__mmask32>((valued & blue_max) & (coloured & hue));
   } else if constexpr (kForm == ColourForm::blue_only) {
     const __m512i chroma = _mm512_sub_epi16(b2, _mm512_min_epi16(r2, g2));
-    __mmask32 in = _mm512_mask_cmpge_epi16_mask(valued, b2, _mm512_max_epi16(r2, g2));
-    in = _mm512_mask_cmpge_epi16_mask(in, chroma, v.chroma_min);
-    return hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    const __mmask32 blue_max = _mm512_cmpge_epi16_mask(b2, _mm512_max_epi16(r2, g2));
+    const __mmask32 coloured = _mm512_cmpge_epi16_mask(chroma, v.chroma_min);
+    const __mmask32 hue = hue_test(_mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+    return static_cast<__mmask32>((valued & blue_max) & (coloured & hue));
   } else {
     const __m512i max = _mm512_max_epi16(_mm512_max_epi16(r2, g2), b2);
     const __m512i min = _mm512_min_epi16(_mm512_min_epi16(r2, g2), b2);
     const __m512i chroma = _mm512_sub_epi16(max, min);
-    __mmask32 base = _mm512_cmpgt_epi16_mask(max, v.value_min);
-    base = _mm512_mask_cmplt_epi16_mask(base, max, v.value_max);
-    base = _mm512_mask_cmpge_epi16_mask(base, chroma, v.chroma_min);
+    const __mmask32 base = static_cast<__mmask32>(
+        (_mm512_cmpgt_epi16_mask(max, v.value_min) & _mm512_cmplt_epi16_mask(max, v.value_max)) &
+        _mm512_cmpge_epi16_mask(chroma, v.chroma_min));
     __mmask32 dart = 0;
     if (v.enabled[kSectorB]) {
-      const __mmask32 in = _mm512_mask_cmpeq_epi16_mask(base, max, b2);
-      dart |= hue_test(in, _mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
+      const __mmask32 in = _mm512_cmpeq_epi16_mask(max, b2);
+      dart |= in & hue_test(_mm512_sub_epi16(r2, g2), chroma, v.lo[kSectorB], v.hi[kSectorB], v.sixty);
     }
     if (v.enabled[kSectorG]) {
-      const __mmask32 in = _mm512_mask_cmpeq_epi16_mask(base, max, g2);
-      dart |= hue_test(in, _mm512_sub_epi16(b2, r2), chroma, v.lo[kSectorG], v.hi[kSectorG], v.sixty);
+      const __mmask32 in = _mm512_cmpeq_epi16_mask(max, g2);
+      dart |= in & hue_test(_mm512_sub_epi16(b2, r2), chroma, v.lo[kSectorG], v.hi[kSectorG], v.sixty);
     }
     if (v.enabled[kSectorR0] || v.enabled[kSectorR360]) {
-      const __mmask32 in = _mm512_mask_cmpeq_epi16_mask(base, max, r2);
+      const __mmask32 in = _mm512_cmpeq_epi16_mask(max, r2);
       const __m512i d = _mm512_sub_epi16(g2, b2);
       const __mmask32 negative = _mm512_cmplt_epi16_mask(d, _mm512_setzero_si512());
       if (v.enabled[kSectorR0]) {
-        dart |= hue_test(static_cast<__mmask32>(in & ~negative), d, chroma, v.lo[kSectorR0],
-                         v.hi[kSectorR0], v.sixty);
+        dart |= (in & ~negative) & hue_test(d, chroma, v.lo[kSectorR0], v.hi[kSectorR0], v.sixty);
       }
       if (v.enabled[kSectorR360]) {
-        dart |= hue_test(static_cast<__mmask32>(in & negative), d, chroma, v.lo[kSectorR360],
-                         v.hi[kSectorR360], v.sixty);
+        dart |= (in & negative) & hue_test(d, chroma, v.lo[kSectorR360], v.hi[kSectorR360], v.sixty);
       }
     }
-    return dart;
+    return static_cast<__mmask32>(dart & base);
   }
 }
 
@@ -129,7 +132,7 @@ template <ColourForm kForm, bool kTail = false>
   const __m512i b2 = _mm512_add_epi16(blue, blue);
   __mmask32 valued = ~0u;
   if constexpr (kForm != ColourForm::general) {
-    valued = _mm512_mask_cmplt_epi16_mask(_mm512_cmpgt_epi16_mask(b2, v.value_min), b2, v.value_max);
+    valued = static_cast<__mmask32>(_mm512_cmpgt_epi16_mask(b2, v.value_min) & _mm512_cmplt_epi16_mask(b2, v.value_max));
   }
   const __mmask32 even =
       classify32<kForm>(_mm512_add_epi16(red, red), _mm512_add_epi16(green_r, green_b), b2, valued, v);
