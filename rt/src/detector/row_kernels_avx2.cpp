@@ -3,6 +3,7 @@
 // code, so nothing compiled for AVX2 can be shared with code that runs on other CPUs.
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstdint>
 
 #include "detector/row_kernels.hpp"
@@ -17,6 +18,8 @@ constexpr int kStep = 32;
 struct Vectors {
   // AVX2 compares only "greater than" and "equal": x >= m is x > m - 1.
   __m256i value_min, value_max, chroma_min_minus_1, sixty, minus_one;
+  // Bytes, for the blue_low_red pre-test: ceil(chroma_min / 2) - 1, and the odd bytes of a word.
+  __m256i half_chroma_min_minus_1, odd_bytes;
   __m256i lo[kSectorCount], hi[kSectorCount];
   bool enabled[kSectorCount];
 };
@@ -27,6 +30,9 @@ struct Vectors {
   v.value_max = _mm256_set1_epi16(t.value_max);
   v.chroma_min_minus_1 = _mm256_set1_epi16(static_cast<std::int16_t>(t.chroma_min - 1));
   v.sixty = _mm256_set1_epi16(60);
+  v.half_chroma_min_minus_1 =
+      _mm256_set1_epi8(static_cast<char>(std::min((t.chroma_min + 1) / 2, 255) - 1));
+  v.odd_bytes = _mm256_set1_epi16(static_cast<std::int16_t>(0xFF00));
   v.minus_one = _mm256_set1_epi16(-1);
   for (int s = 0; s < kSectorCount; ++s) {
     v.lo[s] = _mm256_set1_epi16(t.lo[s]);
@@ -115,6 +121,18 @@ template <ColourForm kForm>
   const __m256i r_next = load(r + 2);
   const __m256i b_words = load(b);
   const __m256i b_next = load(b + 2);
+  if constexpr (kForm == ColourForm::blue_low_red) {
+    // As in the AVX-512 kernel: a dart pixel of this form has B - R >= ceil(chroma_min / 2);
+    // where none of the 32 has, the rest gives zeros anyway.
+    const __m256i b_minus_r_even = _mm256_subs_epu8(b_words, _mm256_slli_epi16(r_words, 8));
+    const __m256i b_minus_r_odd = _mm256_subs_epu8(b_words, _mm256_slli_epi16(r_next, 8));
+    const __m256i over =
+        _mm256_subs_epu8(_mm256_max_epu8(b_minus_r_even, b_minus_r_odd), v.half_chroma_min_minus_1);
+    if (_mm256_testz_si256(over, v.odd_bytes)) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm256_setzero_si256());
+      return;
+    }
+  }
   const __m256i red = _mm256_and_si256(r_words, low);
   const __m256i green_r = _mm256_srli_epi16(r_words, 8);
   const __m256i green_b = _mm256_and_si256(b_words, low);

@@ -4,6 +4,7 @@
 // shared with code that runs on other CPUs.
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstdint>
 
 #include "detector/row_kernels.hpp"
@@ -17,6 +18,7 @@ constexpr int kStep = 64;
 
 struct Vectors {
   __m512i value_min, value_max, chroma_min, sixty;
+  __m512i half_chroma_min;  // bytes: ceil(chroma_min / 2), for the blue_low_red pre-test
   __m512i lo[kSectorCount], hi[kSectorCount];
   bool enabled[kSectorCount];
 };
@@ -27,6 +29,7 @@ struct Vectors {
   v.value_max = _mm512_set1_epi16(t.value_max);
   v.chroma_min = _mm512_set1_epi16(t.chroma_min);
   v.sixty = _mm512_set1_epi16(60);
+  v.half_chroma_min = _mm512_set1_epi8(static_cast<char>(std::min((t.chroma_min + 1) / 2, 255)));
   for (int s = 0; s < kSectorCount; ++s) {
     v.lo[s] = _mm512_set1_epi16(t.lo[s]);
     v.hi[s] = _mm512_set1_epi16(t.hi[s]);
@@ -122,6 +125,21 @@ template <ColourForm kForm, bool kTail = false>
     r_next = _mm512_loadu_si512(r + 2);
     b_words = _mm512_loadu_si512(b);
     b_next = _mm512_loadu_si512(b + 2);
+  }
+  if constexpr (kForm == ColourForm::blue_low_red) {
+    // In this form a dart pixel has C = B2 - R2 >= chroma_min, so B - R >= ceil(chroma_min / 2)
+    // with its own B (odd bytes of the B row) and R (the even byte before or after it in the R
+    // row). Most of a frame has no such pixel: one byte test of the 64 skips the rest, with the
+    // same zeros the full test would give.
+    const __m512i b_minus_r_even = _mm512_subs_epu8(b_words, _mm512_slli_epi16(r_words, 8));
+    const __m512i b_minus_r_odd = _mm512_subs_epu8(b_words, _mm512_slli_epi16(r_next, 8));
+    const __mmask64 odd_bytes = 0xAAAAAAAAAAAAAAAAull;
+    const __mmask64 maybe = _mm512_mask_cmpge_epu8_mask(odd_bytes, _mm512_max_epu8(b_minus_r_even, b_minus_r_odd),
+                                                        v.half_chroma_min);
+    if (maybe == 0) {
+      _mm512_storeu_si512(out, _mm512_setzero_si512());
+      return;
+    }
   }
   const __m512i red = _mm512_and_si512(r_words, low);
   const __m512i green_r = _mm512_srli_epi16(r_words, 8);
