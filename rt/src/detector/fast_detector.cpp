@@ -197,8 +197,12 @@ void FastDetector::append_integral_row(int j) {
     for (int x = base; x < end; x += 8, word >>= 8) {
       const auto byte = static_cast<std::uint8_t>(word & 0xFFu);
       const std::array<std::uint8_t, 8>& counts = kRunningCounts[byte];
-      const int n = std::min(8, end - x);
-      for (int k = 0; k < n; ++k) here[x + 1 + k] = above[x + 1 + k] + run + counts[static_cast<std::size_t>(k)];
+      if (end - x >= 8) {
+        // A whole byte: a fixed count, so the compiler makes it a few vector adds.
+        for (std::size_t k = 0; k < 8; ++k) here[x + 1 + k] = above[x + 1 + k] + run + counts[k];
+      } else {
+        for (int k = 0; k < end - x; ++k) here[x + 1 + k] = above[x + 1 + k] + run + counts[static_cast<std::size_t>(k)];
+      }
       run += counts[7];
     }
   }
