@@ -221,20 +221,25 @@ TEST(VmCan, CandumpShowsTheSetpointsAndTheDbcDecodesACapturedFrame) {
   make_vcan("dcv2");
   auto rx = listener("dcv2", {kIds.setpoint});
   ASSERT_TRUE(rx);
-  std::FILE* dump = ::popen("/usr/bin/candump -L -n 3 dcv2,120:7FF", "r");
+  // busybox's timeout ends candump whatever happens here, so a failing test cannot leave it
+  // running (it would hold the console pipe open and hang the VM's test script).
+  std::FILE* dump = ::popen("exec timeout 30 /usr/bin/candump -L -n 3 dcv2,120:7FF 2>&1", "r");
   ASSERT_NE(dump, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // candump binds
   CanSink sink(sink_config("dcv2"));
   ASSERT_TRUE(sink.start().has_value());
   std::vector<Received> sent;
-  for (std::uint32_t i = 0; i < 3; ++i) sink.offer(setpoint(100 + i * 37));
-  sent = collect(*rx, kIds.setpoint, 3);
-  ASSERT_EQ(sent.size(), 3U);
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    sink.offer(setpoint(100 + i * 37));
+    const auto got = collect(*rx, kIds.setpoint, 1);  // one at a time: none replaces another
+    sent.insert(sent.end(), got.begin(), got.end());
+  }
   std::vector<std::string> lines;
   char buffer[256];
   while (lines.size() < 3 && std::fgets(buffer, sizeof buffer, dump) != nullptr) lines.emplace_back(buffer);
   ::pclose(dump);
   sink.stop();
+  ASSERT_EQ(sent.size(), 3U);
   ASSERT_EQ(lines.size(), 3U) << "candump printed fewer frames than were sent";
 
   const dbc::Database db = dbc::read(dbc_path());

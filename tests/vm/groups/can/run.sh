@@ -7,7 +7,8 @@ export DCVM_SRC=/dc/src
 result() { echo "DCVM RESULT $1 $2"; }
 
 # 1. Driver tests. Each creates and removes the vcan interfaces it needs.
-{ vm_can_test --gtest_filter="$DCVM_FILTER" 2>&1; echo "$?" > /tmp/gtest.rc; } | tee /tmp/gtest.log
+# timeout: a hung test fails here instead of running into the host's VM time-out.
+{ timeout 300 vm_can_test --gtest_filter="$DCVM_FILTER" 2>&1; echo "$?" > /tmp/gtest.rc; } | tee /tmp/gtest.log
 sed -n 's/^\[       OK \] \([A-Za-z0-9_./]*\) .*/DCVM RESULT \1 PASS/p
         s/^\[  FAILED  \] \([A-Za-z0-9_./]*\) (.*/DCVM RESULT \1 FAIL/p' /tmp/gtest.log
 if [ "$(cat /tmp/gtest.rc)" != 0 ] && ! grep -q '^\[  FAILED  \]' /tmp/gtest.log; then
@@ -22,9 +23,9 @@ esac
 /usr/bin/ip link add dev vcan0 type vcan && /usr/bin/ip link set vcan0 up || { result VmCanCell.vcan0 FAIL; exit 0; }
 /usr/bin/candump -L vcan0,120:7FF,121:7FF,140:7FF > /tmp/cell-candump.log 2>&1 &
 dump=$!
-dartcatch robot-sim --config cell.yaml --wait 120 --period-ms 4 > /tmp/robot.log 2>&1 &
+timeout 180 dartcatch robot-sim --config cell.yaml --wait 120 --period-ms 4 > /tmp/robot.log 2>&1 &
 robot=$!
-dartcatch run --config cell.yaml --summary-json /tmp/summary.json > /tmp/run.log 2>&1
+timeout 120 dartcatch run --config cell.yaml --summary-json /tmp/summary.json > /tmp/run.log 2>&1
 run_rc=$?
 wait "$robot"
 robot_rc=$?
