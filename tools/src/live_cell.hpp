@@ -16,6 +16,7 @@
 #include "dartcatch/drivers/sim/sim_robot_thread.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
+#include "dartcatch/tools/can_robot_sim.hpp"  // live_cell_throws
 #include "dartcatch/tools/run_config.hpp"
 
 namespace dartcatch::tools {

@@ -13,13 +13,14 @@ constexpr const char* kUsage =
     "Real-time stereo vision for a dart-catching robot cell.\n"
     "\n"
     "commands:\n"
-    "  run      the appliance, live (default: the simulated stereo cell and robot)\n"
-    "  cameras  list the GigE/USB3 Vision cameras found and the features the pipeline needs\n"
-    "  record   record the configured cameras and their triggers into a recording\n"
-    "  demo     simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
-    "  sim      render a simulated stereo dart cell into a recording\n"
-    "  replay   run the detector and tracker over a recording, write hit predictions\n"
-    "  eval     score hit predictions against a recording's true impacts\n";
+    "  run        the appliance, live (default: the simulated stereo cell and robot)\n"
+    "  cameras    list the GigE/USB3 Vision cameras found and the features the pipeline needs\n"
+    "  record     record the configured cameras and their triggers into a recording\n"
+    "  robot-sim  the robot on the CAN bus, simulated (for `run` with setpoints: can)\n"
+    "  demo       simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
+    "  sim        render a simulated stereo dart cell into a recording\n"
+    "  replay     run the detector and tracker over a recording, write hit predictions\n"
+    "  eval       score hit predictions against a recording's true impacts\n";
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   if (command == "run") return run_run(rest);
   if (command == "cameras") return run_cameras(rest);
   if (command == "record") return run_record(rest);
+  if (command == "robot-sim") return run_robot_sim(rest);
   if (command == "demo") return run_demo(rest);
   if (command == "sim") return run_sim(rest);
   if (command == "replay") return run_replay(rest);

@@ -15,5 +15,6 @@ int run_demo(Args args);
 int run_run(Args args);
 int run_cameras(Args args);
 int run_record(Args args);
+int run_robot_sim(Args args);
 
 }  // namespace dartcatch::tools
