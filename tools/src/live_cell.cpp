@@ -45,7 +45,7 @@ Result<std::unique_ptr<LiveCell>> make_live_cell(const RunConfig& config, std::i
 
 std::vector<sim::Throw> live_cell_throws(const RunConfig& config) {
   sim::SceneConfig scene = config.sim.scene;
-  scene.throws = throws_for(config);
+  scene.throws = throws_for_run(config);
   std::vector<sim::Throw> throws = sim::generate_throws(scene, sim::DartGeometry{});
   if (config.duration_s > 0.0) {
     const auto end = static_cast<std::int64_t>(config.duration_s * 1e9);

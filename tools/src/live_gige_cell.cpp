@@ -29,11 +29,7 @@ Result<std::unique_ptr<LiveGigeCell>> LiveGigeCell::create(const RunConfig& conf
   c.scene_ = config.sim.scene;
   c.scene_.throws = throws_for_run(config);
   c.rig_ = sim::default_rig(c.scene_);
-  c.throws_ = sim::generate_throws(c.scene_, c.geometry_);
-  if (config.duration_s > 0.0) {
-    const auto end = static_cast<std::int64_t>(config.duration_s * 1e9);
-    std::erase_if(c.throws_, [end](const sim::Throw& t) { return t.impact_ns > end; });
-  }
+  c.throws_ = live_cell_throws(config);  // the same scene as the simulated cell and robot-sim
   // Real cameras do not see the simulated scene: no throws to judge the robot by.
   if (!c.fake_) c.throws_.clear();
   c.renderer_ = std::make_unique<sim::Renderer>(c.scene_, c.geometry_, c.rig_, c.throws_);
