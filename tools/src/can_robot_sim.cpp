@@ -1,5 +1,6 @@
 #include "dartcatch/tools/can_robot_sim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -80,11 +81,12 @@ std::string format_catch_report(const CanRobotSimReport& r) {
   char line[400];
   std::snprintf(line, sizeof line,
                 "catch report: %zu throws, %d caught, %d with a setpoint before impact (%d scheduled); setpoints: "
-                "%llu received, %llu rejected, %llu missing by the alive counter; %llu heartbeats; %llu status sent",
+                "%llu received, %llu rejected, %llu missing by the alive counter; %llu heartbeats; %llu status sent; "
+                "%llu frames dropped by the kernel (receive queue full)",
                 r.outcomes.size(), r.catches(), r.with_setpoint(), r.throws_scheduled,
                 static_cast<unsigned long long>(r.setpoints_received), static_cast<unsigned long long>(r.setpoints_rejected),
                 static_cast<unsigned long long>(r.setpoints_missing), static_cast<unsigned long long>(r.heartbeats),
-                static_cast<unsigned long long>(r.status_sent));
+                static_cast<unsigned long long>(r.status_sent), static_cast<unsigned long long>(r.kernel_drops));
   return line;
 }
 
@@ -118,6 +120,7 @@ Result<CanRobotSimReport> run_can_robot_sim(can::CanPort& port, const CanRobotSi
 
     std::optional<setpoint::Setpoint> target;
     while (auto r = port.receive()) {
+      report.kernel_drops = std::max<std::uint64_t>(report.kernel_drops, r->dropped_before);
       if (r->is_error) continue;
       if (r->frame.id == ids.setpoint) {
         const auto f = can::decode_setpoint(r->frame, ids.setpoint);

@@ -59,6 +59,9 @@ int run_robot_sim(Args args) {
   can::SocketCanOptions options;
   options.interface = config.can.interface;
   options.receive_ids = {config.can.ids.setpoint, config.can.ids.heartbeat, config.can.ids.sim_clock};
+  // Room for seconds of traffic: a robot simulator the host does not schedule for a while (seen
+  // under the emulated VM) must find every frame still queued when it runs again.
+  options.receive_buffer_bytes = 1 << 20;
   options.fd = config.can.fd;
   auto port = can::SocketCanPort::open(options);
   if (!port) {

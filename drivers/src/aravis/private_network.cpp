@@ -48,7 +48,12 @@ Result<void> enter_private_network(const std::vector<std::string>& extra_loopbac
   for (const std::string& address : extra_loopback_addresses) {
     ifreq alias{};
     const std::string name = "lo:" + std::to_string(label++);
-    std::strncpy(alias.ifr_name, name.c_str(), IFNAMSIZ - 1);
+    // The zeroed ifreq keeps the name terminated; a name that does not fit is refused.
+    if (name.size() >= IFNAMSIZ) {
+      close(fd);
+      return fail("private network namespace: too many loopback addresses");
+    }
+    std::memcpy(alias.ifr_name, name.data(), name.size());
     auto* in = reinterpret_cast<sockaddr_in*>(&alias.ifr_addr);
     in->sin_family = AF_INET;
     if (inet_pton(AF_INET, address.c_str(), &in->sin_addr) != 1) {

@@ -61,10 +61,14 @@ BusEvent bus_event(const canfd_frame& k) noexcept {
 }
 
 // The software and hardware stamps of an SCM_TIMESTAMPING control message, if there is one.
-void read_stamps(msghdr& msg, std::int64_t& software_ns, std::int64_t& hardware_ns) noexcept {
+void read_stamps(msghdr& msg, std::int64_t& software_ns, std::int64_t& hardware_ns,
+                 std::uint32_t* dropped = nullptr) noexcept {
   software_ns = 0;
   hardware_ns = 0;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (dropped != nullptr && c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+      std::memcpy(dropped, CMSG_DATA(c), sizeof *dropped);
+    }
     if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPING) {
       timespec ts[3];
       std::memcpy(ts, CMSG_DATA(c), sizeof ts);
@@ -137,6 +141,15 @@ Result<std::unique_ptr<SocketCanPort>> SocketCanPort::open(const SocketCanOption
       return close_with(where + ": SO_TIMESTAMPING refused: " + errno_text(errno));
     }
   }
+  // The kernel says with every frame how many it dropped for this socket: a full receive
+  // queue is then counted, not silent.
+  if (const int on = 1; ::setsockopt(s, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) {
+    return close_with(where + ": SO_RXQ_OVFL refused: " + errno_text(errno));
+  }
+  if (o.receive_buffer_bytes > 0 &&
+      ::setsockopt(s, SOL_SOCKET, SO_RCVBUF, &o.receive_buffer_bytes, sizeof o.receive_buffer_bytes) < 0) {
+    return close_with(where + ": SO_RCVBUF refused: " + errno_text(errno));
+  }
   if (o.send_buffer_bytes > 0 &&
       ::setsockopt(s, SOL_SOCKET, SO_SNDBUF, &o.send_buffer_bytes, sizeof o.send_buffer_bytes) < 0) {
     return close_with(where + ": SO_SNDBUF refused: " + errno_text(errno));
@@ -198,7 +211,7 @@ std::optional<Received> SocketCanPort::receive(ReceiveStatus* why) noexcept {
   if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) return std::nullopt;
   Received r;
   std::int64_t hardware = 0;
-  read_stamps(msg, r.rx_ns, hardware);
+  read_stamps(msg, r.rx_ns, hardware, &r.dropped_before);
   if (r.rx_ns == 0) r.rx_ns = monotonic_now_ns();
   if ((k.can_id & CAN_ERR_FLAG) != 0) {
     r.is_error = true;

@@ -21,6 +21,10 @@ case "$DCVM_FILTER" in
   *) exit 0 ;;
 esac
 /usr/bin/ip link add dev vcan0 type vcan && /usr/bin/ip link set vcan0 up || { result VmCanCell.vcan0 FAIL; exit 0; }
+# Let the robot simulator's 1 MiB receive buffer take effect (the default cap is 208 KiB): under
+# emulation it can go unscheduled for seconds, and the kernel drops what does not fit (its
+# catch report counts such drops).
+echo 4194304 > /proc/sys/net/core/rmem_max
 /usr/bin/candump -L vcan0,120:7FF,121:7FF,140:7FF > /tmp/cell-candump.log 2>&1 &
 dump=$!
 timeout 180 dartcatch robot-sim --config cell.yaml --wait 120 --period-ms 4 > /tmp/robot.log 2>&1 &

@@ -36,6 +36,7 @@ struct CanRobotSimReport {
   std::uint64_t setpoints_received = 0;
   std::uint64_t setpoints_rejected = 0;  // bad length, CRC or field
   std::uint64_t setpoints_missing = 0;   // per the alive counter
+  std::uint64_t kernel_drops = 0;        // frames the kernel dropped for the socket (queue full)
   std::uint64_t heartbeats = 0;
   std::uint64_t status_sent = 0;
   int catches() const;

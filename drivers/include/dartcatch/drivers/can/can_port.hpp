@@ -37,6 +37,9 @@ struct Received {
   std::int64_t rx_ns = 0;  // CLOCK_MONOTONIC, from the kernel's software receive stamp
   bool is_error = false;   // an error frame: see `event`, `frame` is meaningless
   BusEvent event;
+  // Frames the kernel dropped for this socket since it opened (its receive queue was full),
+  // as of this frame (SO_RXQ_OVFL); 0 where the port cannot tell.
+  std::uint32_t dropped_before = 0;
 };
 
 // The kernel's record that a frame left: a software stamp (when the driver handed it on),

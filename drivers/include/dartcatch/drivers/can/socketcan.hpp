@@ -19,6 +19,7 @@ struct SocketCanOptions {
   bool error_frames = true;               // receive controller error frames
   bool timestamps = true;                 // software RX stamps, software + hardware TX stamps
   int send_buffer_bytes = 0;              // SO_SNDBUF; 0: the kernel's default
+  int receive_buffer_bytes = 0;           // SO_RCVBUF; 0: the kernel's default
 };
 
 class SocketCanPort final : public CanPort {
