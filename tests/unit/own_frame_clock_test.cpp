@@ -10,6 +10,15 @@ namespace {
 
 constexpr std::int64_t kPeriod = 10'000'000;
 
+TEST(OwnFrameClock, FramesGoToWorkerSequenceTimesCamerasPlusCameraModWorkers) {
+  EXPECT_EQ(worker_of_frame(0, 0, 2, 2), 0);
+  EXPECT_EQ(worker_of_frame(7, 1, 2, 2), 1);  // every frame of camera 1 goes to worker 1
+  EXPECT_EQ(worker_of_frame(1, 1, 2, 3), 0);  // f = 3
+  EXPECT_EQ(worker_of_frame(3, 0, 2, 3), 0);  // f = 6
+  EXPECT_EQ(worker_of_frame(2, 1, 2, 3), 2);  // f = 5
+  EXPECT_EQ(worker_of_frame(123, 1, 2, 1), 0);
+}
+
 TEST(OwnFrameClock, UnknownUntilTwoTriggersThenOnePeriodAfterTheLastArrival) {
   OwnFrameClock clock(/*worker=*/1, /*cameras=*/2, /*workers=*/2);  // camera 1's frames
   EXPECT_FALSE(clock.known());

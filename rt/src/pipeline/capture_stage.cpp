@@ -6,6 +6,7 @@
 #include <ctime>
 #include <string>
 
+#include "dartcatch/rt/pipeline/own_frame_clock.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -43,9 +44,9 @@ void LivePipeline::State::publish_frame(int camera_index, const camera::Captured
   publisher.publish(std::move(*loan));
   // Only the frame's worker is woken; the others release it when they next look (their own
   // next frame or their wait slice), which needs no hurry: the pool has many frames' slots.
-  const std::uint64_t f = static_cast<std::uint64_t>(frame.trigger_sequence) * static_cast<std::uint64_t>(camera_count) +
-                          static_cast<std::uint64_t>(camera_index);
-  worker_bells[f % static_cast<std::uint64_t>(worker_count)]->ring();
+  worker_bells[static_cast<std::size_t>(
+                   worker_of_frame(frame.trigger_sequence, camera_index, camera_count, worker_count))]
+      ->ring();
 }
 
 void LivePipeline::State::capture_loop(int camera_index) {

@@ -21,8 +21,6 @@ void LivePipeline::State::detector_loop(int worker) {
   Detector& detector = detectors[static_cast<std::size_t>(worker)];
   Doorbell& bell = *worker_bells[static_cast<std::size_t>(worker)];
   MessageQueue& out = *to_tracker[static_cast<std::size_t>(worker)];
-  const auto cameras_n = static_cast<std::uint64_t>(camera_count);
-  const auto workers_n = static_cast<std::uint64_t>(worker_count);
   DetectionMessage message;
   OwnFrameClock due(worker, camera_count, worker_count);
   threads_ready.fetch_add(1);
@@ -42,8 +40,7 @@ void LivePipeline::State::detector_loop(int worker) {
         if (!sample) continue;
         any = true;
         const shm::FrameHeader& h = sample->header();
-        if ((h.trigger_sequence * cameras_n + static_cast<std::uint64_t>(c)) % workers_n !=
-            static_cast<std::uint64_t>(worker)) {
+        if (worker_of_frame(static_cast<std::int64_t>(h.trigger_sequence), c, camera_count, worker_count) != worker) {
           continue;  // another worker's frame; the sample is released here
         }
         message.trigger_sequence = static_cast<std::int64_t>(h.trigger_sequence);

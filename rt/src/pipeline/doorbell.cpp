@@ -59,8 +59,7 @@ bool Doorbell::wait_expecting(std::int64_t expected_ns, std::int64_t lead_ns, st
     }
     _mm_pause();
   }
-  const std::int64_t left = deadline - monotonic_ns();
-  return left > 0 ? wait(left) : wait(0);
+  return wait(std::max<std::int64_t>(deadline - monotonic_ns(), 0));
 }
 
 }  // namespace dartcatch::rt

@@ -49,7 +49,6 @@ struct AtomicCounters {
       roi_engagements{0}, roi_engage_frames_max{0}, frames_paired{0};
 };
 
-
 // Publishes a camera's filled slots from the camera's own delivery thread (capture_stage.cpp).
 class CaptureHandler final : public camera::FrameHandler {
  public:

@@ -1,8 +1,17 @@
 #pragma once
-// Predicts when a detector worker's next frame arrives (used for its wake-ahead poll).
+// How the live pipeline splits frames between its detector workers, and when a worker's next
+// frame arrives (used for its wake-ahead poll).
 #include <cstdint>
 
 namespace dartcatch::rt {
+
+// Frame f = sequence * cameras + camera is worker f mod workers' (the capture side rings that
+// worker, the worker detects exactly those frames).
+constexpr int worker_of_frame(std::int64_t sequence, int camera, int cameras, int workers) {
+  return static_cast<int>((static_cast<std::uint64_t>(sequence) * static_cast<std::uint64_t>(cameras) +
+                           static_cast<std::uint64_t>(camera)) %
+                          static_cast<std::uint64_t>(workers));
+}
 
 // When this worker's next frame will be there: frames come once per trigger period after their
 // trigger, so the next one is due one period (or as many as the split skips) after this one
@@ -24,17 +33,17 @@ class OwnFrameClock {
   std::int64_t next_ns() const { return last_arrival_ns_ + period_ns_ * sequences_to_next_own(); }
 
  private:
-  // Triggers from the last own frame's to the next one's (frame f = sequence * cameras +
-  // camera is worker f mod workers'); the same camera as the last one: a lower bound.
+  // Triggers from the last own frame's to the next trigger with a frame of this worker's (any
+  // camera: a lower bound). Within `workers` triggers there is always one.
   std::int64_t sequences_to_next_own() const {
-    const std::int64_t f = last_sequence_ * cameras_;
-    for (std::int64_t next = f + 1;; ++next) {
-      if (next % workers_ == worker_ && next / cameras_ > last_sequence_) return next / cameras_ - last_sequence_;
+    for (std::int64_t step = 1;; ++step) {
+      for (int camera = 0; camera < cameras_; ++camera) {
+        if (worker_of_frame(last_sequence_ + step, camera, cameras_, workers_) == worker_) return step;
+      }
     }
   }
   int worker_, cameras_, workers_;
   std::int64_t last_sequence_ = -1, last_trigger_ns_ = 0, last_arrival_ns_ = 0, period_ns_ = 0;
 };
-
 
 }  // namespace dartcatch::rt
