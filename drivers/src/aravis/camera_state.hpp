@@ -19,7 +19,7 @@
 
 #include "dartcatch/drivers/aravis/aravis_camera.hpp"
 #include "dartcatch/drivers/camera/timestamp_mapper.hpp"
-#include "sim/spsc_queue.hpp"
+#include "dartcatch/drivers/spsc_queue.hpp"
 
 namespace dartcatch::aravis {
 
@@ -77,7 +77,7 @@ struct AravisCamera::State {
   std::atomic<bool> control_lost{false};  // set by Aravis's heartbeat thread
 
   std::unique_ptr<detail::BufferSlot[]> slots;
-  sim::detail::SpscQueue<camera::CapturedFrame> delivered;  // stream thread -> wait_frame
+  dartcatch::detail::SpscQueue<camera::CapturedFrame> delivered;  // stream thread -> wait_frame
   camera::FrameHandler* handler = nullptr;
 
   // Stream thread only.

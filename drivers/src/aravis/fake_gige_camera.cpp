@@ -12,7 +12,7 @@
 
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "dartcatch/drivers/sim/clock_timeline.hpp"
-#include "sim/spsc_queue.hpp"
+#include "dartcatch/drivers/spsc_queue.hpp"
 
 namespace dartcatch::aravis {
 
@@ -65,7 +65,7 @@ struct FakeGigeCamera::Impl {
   // thread is kept off the CPU delays frames, it loses none (unless 16 are waiting).
   std::thread line;
   std::atomic<bool> line_stop{false};
-  sim::detail::SpscQueue<std::int64_t> line_pending{16};  // pulses not yet exposed, oldest first
+  dartcatch::detail::SpscQueue<std::int64_t> line_pending{16};  // pulses not yet exposed, oldest first
   std::atomic<bool> line_pressed{false};                   // TriggerSource is Software because of pulses
   std::atomic<bool> line_press_out{false};                 // the software-trigger register is set, not yet taken
   // Pulses before this sequence were made stale by an acquisition stop. Only the render pops

@@ -16,7 +16,7 @@
 
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "sim/random.hpp"
-#include "sim/spsc_queue.hpp"
+#include "dartcatch/drivers/spsc_queue.hpp"
 
 namespace dartcatch::sim {
 
@@ -136,9 +136,9 @@ struct SimulatedCamera::State {
   const SimCameraConfig config;
   camera::CameraInfo info;
 
-  detail::SpscQueue<FrameBuffer> buffers;       // capture thread -> sensor
-  detail::SpscQueue<CapturedFrame> delivered;   // sensor -> capture thread
-  detail::SpscQueue<FrameBuffer> returned;      // sensor -> take_back_buffer: rejected / undelivered
+  dartcatch::detail::SpscQueue<FrameBuffer> buffers;       // capture thread -> sensor
+  dartcatch::detail::SpscQueue<CapturedFrame> delivered;   // sensor -> capture thread
+  dartcatch::detail::SpscQueue<FrameBuffer> returned;      // sensor -> take_back_buffer: rejected / undelivered
 
   std::atomic<std::uint64_t> window_request{0};
   std::atomic<std::uint64_t> frames{0}, incomplete{0}, underruns{0}, sensor_drops{0}, window_changes{0},

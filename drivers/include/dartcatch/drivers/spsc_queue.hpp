@@ -1,5 +1,5 @@
 #pragma once
-// A bounded single-producer single-consumer queue for the simulated camera's hand-overs
+// A bounded single-producer single-consumer queue for hand-overs between two driver threads
 // (capture thread -> sensor thread buffers, sensor thread -> capture thread frames). drivers/
 // may not use shm/'s ring (layering), and this one needs no shared memory: storage is allocated
 // once at construction, push and pop are wait-free and allocation-free.
@@ -11,7 +11,7 @@
 #include <optional>
 #include <vector>
 
-namespace dartcatch::sim::detail {
+namespace dartcatch::detail {
 
 template <typename T>
 class SpscQueue {
@@ -60,4 +60,4 @@ class SpscQueue {
   alignas(kLine) std::atomic<std::uint64_t> tail_{0};
 };
 
-}  // namespace dartcatch::sim::detail
+}  // namespace dartcatch::detail
