@@ -84,6 +84,13 @@ can:
     priority: 0
     cpus: []
 
+# The trigger line's source (docs/trigger.md): its events are drained into the log the pipeline
+# matches frames against, by the thread dc-trigger every 0.5 ms.
+trigger:
+  thread:
+    priority: 60
+    cpus: []
+
 # Detector workers: which implementation, how many threads, where, and the colour thresholds.
 detector:
   implementation: best            # best|reference|scalar|avx2|avx512 (all find the same candidates)

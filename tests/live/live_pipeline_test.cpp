@@ -52,6 +52,17 @@ tools::LiveRunResult run(const tools::RunConfig& config) {
 // where it was lost.
 void expect_every_frame_accounted_for(const tools::RunSummary& s) {
   EXPECT_EQ(s.camera_frames, s.frames + s.camera_drops + s.camera_underruns + s.discarded_at_stop);
+  // What other processes see in the shm segments' camera counters is what the cameras counted.
+  EXPECT_EQ(s.stream.frames, s.frames);
+  EXPECT_EQ(s.stream.incomplete, s.frames_incomplete);
+  EXPECT_EQ(s.stream.sensor_drops, s.camera_drops);
+  EXPECT_EQ(s.stream.underruns, s.camera_underruns);
+  // Every processed trigger is matched with the trigger source's event for it (the simulated
+  // line's pulses, drained by dc-trigger), at the same time as its frames say.
+  EXPECT_TRUE(s.trigger_source);
+  EXPECT_EQ(s.trigger_events_matched, s.triggers_processed);
+  EXPECT_EQ(s.triggers_without_event, 0u);
+  EXPECT_EQ(s.trigger_time_mismatches, 0u);
   EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.transport_lost);
   EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.transport_lost);
 }
@@ -112,6 +123,8 @@ TEST(LivePipeline, AMissingFrameLeavesItsPartnerAloneAndIsCounted) {
   expect_scheduling_losses_rare(s);
   EXPECT_GT(s.triggers_partial, 0u);
   EXPECT_LE(s.triggers_partial, s.camera_drops + s.frames_late);
+  // A trigger both cameras lost is an event without frames; none can exceed the lost frames.
+  EXPECT_LE(s.trigger_events_without_frames * 2, s.camera_drops + s.frames_late);
   if (kRealRate) {
     EXPECT_EQ(s.throws_tracked, s.throws);
   }

@@ -227,12 +227,19 @@ TEST(AravisCamera, LostPacketsGiveIncompleteFramesCountedAndLaterFramesAreFine) 
   EXPECT_EQ(c.incomplete, static_cast<std::uint64_t>(lossy.incomplete));
   const aravis::AravisHealth h = cam->health();
   EXPECT_EQ(h.status_missing_packets + h.status_timeout + h.status_other + h.unplaced, c.incomplete);
+  // The stream statistics are live (the pipeline copies them into the shm counters while
+  // streaming), not only summed when a stream closes.
+  EXPECT_GT(c.missing_packets, 0u);
+  EXPECT_EQ(c.incomplete_missing_packets, h.status_missing_packets);
+  EXPECT_EQ(c.incomplete_timeouts, h.status_timeout);
+  EXPECT_LE(c.incomplete_missing_packets + c.incomplete_timeouts, c.incomplete);
   cell.fakes[0]->set_lost_packet_ratio(0.0);
   const Tally clean = stream(cell, 0, *cam, pool, 100, 10'000'000'000);
   EXPECT_GE(clean.complete, 100);
   EXPECT_EQ(clean.bit_exact, clean.complete);
   cam->stop();
-  EXPECT_GT(cam->health().missing_packets, 0u);
+  EXPECT_GE(cam->health().missing_packets, c.missing_packets);
+  EXPECT_EQ(cam->counters().missing_packets, cam->health().missing_packets);
 }
 
 TEST(AravisCamera, SimulatorStoppedAndRestartedIsReportedReconnectedAndStreamsAgain) {

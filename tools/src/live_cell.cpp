@@ -62,6 +62,7 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
   renderer_ = std::make_unique<sim::Renderer>(scene_, geometry_, rig_, throws_);
   epoch_ns_ = rt::monotonic_ns() + start_margin_ns;
   clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);
+  trigger_source_ = std::make_unique<sim::SimTriggerSource>(*clock_);
   for (int c = 0; c < static_cast<int>(rig_.size()); ++c) {
     sim::SimCameraConfig cam;
     cam.camera = c;
@@ -113,6 +114,13 @@ std::uint64_t LiveSimCell::camera_frames_finished() const {
   std::uint64_t n = 0;
   for (const auto& c : cameras_) n += static_cast<std::uint64_t>(c->last_sequence_done() + 1);
   return n;
+}
+
+trigger::TriggerSettings LiveSimCell::trigger_settings() const {
+  trigger::TriggerSettings t;
+  t.rate_hz = 1e9 / static_cast<double>(clock_->period_ns());
+  t.pulse_width_ns = std::min<std::int64_t>(100'000, clock_->period_ns() / 2);
+  return t;
 }
 
 std::string LiveSimCell::description() const {

@@ -14,6 +14,8 @@
 #include "dartcatch/drivers/sim/renderer.hpp"
 #include "dartcatch/drivers/sim/sim_camera.hpp"
 #include "dartcatch/drivers/sim/sim_robot_thread.hpp"
+#include "dartcatch/drivers/sim/sim_trigger_source.hpp"
+#include "dartcatch/drivers/trigger/trigger_source.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
 #include "dartcatch/tools/can_robot_sim.hpp"  // live_cell_throws
@@ -47,6 +49,10 @@ class LiveCell {
   virtual std::int64_t exposure_ns() const = 0;
   // The cameras' own counters in words, for the end of the run (empty: nothing beyond the summary).
   virtual std::vector<std::string> camera_report() const { return {}; }
+  // The trigger line's source and the settings it runs with; the run drains it into the log the
+  // pipeline matches frames against (docs/trigger.md). Null: the host has no source of its own.
+  virtual trigger::TriggerSource* trigger_source() { return nullptr; }
+  virtual trigger::TriggerSettings trigger_settings() const { return {}; }
 };
 
 // The throws a run of this configuration gets (sim.throws, or as many as its duration holds).
@@ -84,6 +90,8 @@ class LiveSimCell final : public LiveCell {
   std::vector<CameraCalibration> calibrations() const override { return rig_; }
   std::int64_t trigger_ns(std::int64_t seq) const override { return clock_->trigger_ns(seq); }
   std::int64_t exposure_ns() const override { return scene_.exposure_ns; }
+  trigger::TriggerSource* trigger_source() override { return trigger_source_.get(); }
+  trigger::TriggerSettings trigger_settings() const override;
 
  private:
   sim::SceneConfig scene_;
@@ -94,6 +102,7 @@ class LiveSimCell final : public LiveCell {
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::TriggerClock> clock_;
   std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;
+  std::unique_ptr<sim::SimTriggerSource> trigger_source_;  // the clock's pulses as events
   setpoint::InProcessSink sink_;
   std::unique_ptr<sim::SimRobotThread> robot_;
   std::mutex warnings_mutex_;  // the threads' start-up only

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <thread>
 
+#include "dartcatch/drivers/trigger/trigger_event_log.hpp"
+#include "dartcatch/drivers/trigger/trigger_pump.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/hot_path.hpp"
@@ -27,6 +30,8 @@ constexpr std::int64_t kWarmupNs = 1'000'000'000;
 // pre-faulted and locked, buffers, threads) takes a few hundred ms; with 300 ms the first
 // frames were rendered late, back to back, and ran out of buffers.
 constexpr std::int64_t kStartMarginNs = 1'500'000'000;
+// Recent trigger events kept: 4 s at 250 Hz, far beyond the pairing wait.
+constexpr std::size_t kTriggerLogCapacity = 1024;
 
 // Frames lost anywhere: by the camera, for want of a free buffer, in transport, or late.
 std::uint64_t frames_dropped(const camera::CameraCounters& cams, const rt::PipelineCounters& c) {
@@ -50,6 +55,27 @@ RunSummary summarise_run(double seconds, const LiveCell& cell, const rt::LivePip
   s.camera_drops = cams.sensor_drops;
   s.discarded_at_stop = cams.discarded_at_stop;
   s.transport_lost = c.frames_lost_in_transport;
+  s.trigger_events_matched = c.trigger_events_matched;
+  s.trigger_events_matched_late = c.trigger_events_matched_late;
+  s.triggers_without_event = c.triggers_without_event;
+  s.trigger_events_without_frames = c.trigger_events_without_frames;
+  s.trigger_time_mismatches = c.trigger_time_mismatches;
+  for (std::size_t i = 0; i < cell.camera_count(); ++i) {
+    const camera::CameraCounters k = live.camera_stream_counters(i);
+    camera::CameraCounters& t = s.stream;
+    t.frames += k.frames;
+    t.incomplete += k.incomplete;
+    t.incomplete_missing_packets += k.incomplete_missing_packets;
+    t.incomplete_timeouts += k.incomplete_timeouts;
+    t.underruns += k.underruns;
+    t.sensor_drops += k.sensor_drops;
+    t.missing_packets += k.missing_packets;
+    t.resent_packets += k.resent_packets;
+    t.underrun_packets += k.underrun_packets;
+    t.window_changes += k.window_changes;
+    t.control_lost += k.control_lost;
+    t.reconnects += k.reconnects;
+  }
   s.frames_late = c.frames_late;
   s.camera_frames = cell.camera_frames_finished();
   s.triggers = s.camera_frames / std::max<std::size_t>(cell.camera_count(), 1);
@@ -131,7 +157,21 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
     }
     sink = can_sink.get();
   }
-  auto pipeline = rt::LivePipeline::create(config.pipeline, cell.cameras(), cell.camera_models(), *sink);
+  // The trigger source's events, drained into the log the pipeline matches frames against.
+  rt::LivePipelineConfig pipeline_config = config.pipeline;
+  std::unique_ptr<trigger::TriggerEventLog> trigger_log;
+  std::unique_ptr<trigger::TriggerPump> trigger_pump;
+  trigger::TriggerSource* trigger_source = cell.trigger_source();
+  if (trigger_source != nullptr) {
+    const trigger::TriggerSettings settings = cell.trigger_settings();
+    if (auto on = trigger_source->start(settings); !on) return fail("trigger " + trigger_source->name() + ": " + on.error().message);
+    trigger_log = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, std::llround(1e9 / settings.rate_hz));
+    trigger_pump = std::make_unique<trigger::TriggerPump>(
+        *trigger_source, *trigger_log, trigger::TriggerPumpConfig{500'000, config.trigger_thread.priority, config.trigger_thread.cpus, "dc-trigger", {}});
+    for (const std::string& w : trigger_pump->start()) say(hooks.warning, w);
+    pipeline_config.trigger_log = trigger_log.get();
+  }
+  auto pipeline = rt::LivePipeline::create(pipeline_config, cell.cameras(), cell.camera_models(), *sink);
   if (!pipeline) return std::unexpected(pipeline.error());
   rt::LivePipeline& live = **pipeline;
   auto started = live.start();
@@ -175,6 +215,8 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   }
   const std::int64_t stopped_at = now_ns();
   live.stop();
+  if (trigger_pump) trigger_pump->stop();
+  if (trigger_source != nullptr) trigger_source->stop();
   cell.robot().stop();
   if (can_sink) can_sink->stop();  // after the pipeline: nothing offers any more
   const std::uint64_t allocations = rt::hot_path::allocations() - allocations_at_warmup;
@@ -184,6 +226,7 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   result.camera_report = cell.camera_report();
   result.summary = summarise_run(1e-9 * static_cast<double>(stopped_at - epoch), cell, live, result.outcomes,
                                  rt::hot_path::counting_enabled() && warmed_up, allocations);
+  result.summary.trigger_source = trigger_source != nullptr;
   if (can_sink) add_can_summary(result.summary, *can_sink, cell.throws_landed_by(stopped_at));
   return result;
 }

@@ -525,6 +525,7 @@ void build_specs() {
   milliseconds("can.resend_ms", FIELD(can.resend_ns), closed(0.05, 1000.0));
   integer("can.send_buffer_bytes", FIELD(can.send_buffer_bytes), 0, 16 * 1024 * 1024);
   thread("can.thread", FIELD(can_thread));
+  thread("trigger.thread", FIELD(trigger_thread));
 
   detector_implementation();
   integer("detector.workers", FIELD(pipeline.detector_workers), 1, kMaxWorkers);

@@ -72,6 +72,31 @@ std::string format_summary(const RunSummary& s) {
                 static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late),
                 s.allocations_counted ? std::to_string(s.allocations_after_warmup).c_str() : "not counted");
   std::string out = head;
+  {
+    const camera::CameraCounters& k = s.stream;
+    char stream[400];
+    std::snprintf(stream, sizeof stream,
+                  "camera streams (shm counters): %llu frames, %llu incomplete (%llu missing packets, %llu timed out); "
+                  "packets: %llu missing, %llu resent, %llu without a buffer; control lost %llu times, %llu reconnects\n",
+                  static_cast<unsigned long long>(k.frames), static_cast<unsigned long long>(k.incomplete),
+                  static_cast<unsigned long long>(k.incomplete_missing_packets), static_cast<unsigned long long>(k.incomplete_timeouts),
+                  static_cast<unsigned long long>(k.missing_packets), static_cast<unsigned long long>(k.resent_packets),
+                  static_cast<unsigned long long>(k.underrun_packets), static_cast<unsigned long long>(k.control_lost),
+                  static_cast<unsigned long long>(k.reconnects));
+    const std::size_t table = out.find("latency (us)");
+    out.insert(table == std::string::npos ? out.size() : table, stream);
+  }
+  if (s.trigger_source) {
+    char trig[300];
+    std::snprintf(trig, sizeof trig,
+                  "trigger events: %llu matched by frames (%llu logged only after their frames were processed); %llu triggers with frames but no event, %llu events without frames, "
+                  "%llu with a different time than the frames'\n",
+                  static_cast<unsigned long long>(s.trigger_events_matched), static_cast<unsigned long long>(s.trigger_events_matched_late),
+                  static_cast<unsigned long long>(s.triggers_without_event), static_cast<unsigned long long>(s.trigger_events_without_frames),
+                  static_cast<unsigned long long>(s.trigger_time_mismatches));
+    const std::size_t table = out.find("latency (us)");
+    out.insert(table == std::string::npos ? out.size() : table, trig);
+  }
   if (s.robot_over_can) {
     char can[400];
     std::snprintf(can, sizeof can,
@@ -125,6 +150,21 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
                static_cast<unsigned long long>(s.camera_drops), static_cast<unsigned long long>(s.camera_underruns),
                static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late));
   std::fprintf(f, "  \"discarded_at_stop\": %llu,\n", static_cast<unsigned long long>(s.discarded_at_stop));
+  if (s.trigger_source) {
+    std::fprintf(f, "  \"trigger\": {\"events_matched\": %llu, \"events_matched_late\": %llu, \"triggers_without_event\": %llu, \"events_without_frames\": %llu, "
+                 "\"time_mismatches\": %llu},\n",
+                 static_cast<unsigned long long>(s.trigger_events_matched), static_cast<unsigned long long>(s.trigger_events_matched_late),
+                 static_cast<unsigned long long>(s.triggers_without_event), static_cast<unsigned long long>(s.trigger_events_without_frames),
+                 static_cast<unsigned long long>(s.trigger_time_mismatches));
+  }
+  std::fprintf(f, "  \"stream\": {\"frames\": %llu, \"incomplete\": %llu, \"incomplete_missing_packets\": %llu, "
+               "\"incomplete_timeouts\": %llu, \"missing_packets\": %llu, \"resent_packets\": %llu, \"underrun_packets\": %llu, "
+               "\"control_lost\": %llu, \"reconnects\": %llu},\n",
+               static_cast<unsigned long long>(s.stream.frames), static_cast<unsigned long long>(s.stream.incomplete),
+               static_cast<unsigned long long>(s.stream.incomplete_missing_packets),
+               static_cast<unsigned long long>(s.stream.incomplete_timeouts), static_cast<unsigned long long>(s.stream.missing_packets),
+               static_cast<unsigned long long>(s.stream.resent_packets), static_cast<unsigned long long>(s.stream.underrun_packets),
+               static_cast<unsigned long long>(s.stream.control_lost), static_cast<unsigned long long>(s.stream.reconnects));
   std::fprintf(f, "  \"roi_engagements\": %llu,\n  \"roi_engage_frames_max\": %d,\n",
                static_cast<unsigned long long>(s.roi_engagements), s.roi_engage_frames_max);
   if (s.allocations_counted) {

@@ -205,6 +205,13 @@ camera::CameraCounters AravisCamera::counters() const {
   c.sensor_drops = s.sensor_drops.load(std::memory_order_relaxed);
   c.window_changes = s.window_changes.load(std::memory_order_relaxed);
   c.discarded_at_stop = s.discarded.load(std::memory_order_relaxed);
+  c.incomplete_missing_packets = s.status_missing_packets.load(std::memory_order_relaxed);
+  c.incomplete_timeouts = s.status_timeout.load(std::memory_order_relaxed);
+  c.missing_packets = std::max(s.missing_packets.load(std::memory_order_relaxed), s.missing_packets_base.load(std::memory_order_relaxed));
+  c.resent_packets = std::max(s.resent_packets.load(std::memory_order_relaxed), s.resent_base.load(std::memory_order_relaxed));
+  c.underrun_packets = s.underrun_packets.load(std::memory_order_relaxed);
+  c.control_lost = s.control_lost_count.load(std::memory_order_relaxed);
+  c.reconnects = s.reconnects.load(std::memory_order_relaxed);
   return c;
 }
 
@@ -214,9 +221,9 @@ AravisHealth AravisCamera::health() const {
   h.connected = s.connected.load();
   h.control_lost = s.control_lost_count.load();
   h.reconnects = s.reconnects.load();
-  h.missing_packets = s.missing_packets_base.load();
+  h.missing_packets = std::max(s.missing_packets.load(), s.missing_packets_base.load());
   h.timeouts = s.timeouts_base.load();
-  h.resent_packets = s.resent_base.load();
+  h.resent_packets = std::max(s.resent_packets.load(), s.resent_base.load());
   h.status_missing_packets = s.status_missing_packets.load();
   h.status_timeout = s.status_timeout.load();
   h.status_other = s.status_other.load();

@@ -87,8 +87,9 @@ struct AravisCamera::State {
 
   std::atomic<std::uint64_t> frames{0}, incomplete{0}, underruns{0}, underrun_packets{0}, sensor_drops{0}, window_changes{0},
       discarded{0}, status_missing_packets{0}, status_timeout{0}, status_other{0}, control_lost_count{0},
-      reconnects{0}, triggers_sent{0}, triggers_skipped{0}, frames_unplaced{0};
-  // Stream statistics of closed streams, plus the open one's when it closes.
+      reconnects{0}, triggers_sent{0}, triggers_skipped{0}, frames_unplaced{0}, missing_packets{0}, resent_packets{0};
+  // Stream statistics of closed streams, plus the open one's when it closes. The live figures
+  // (underrun_packets, missing_packets, resent_packets) are these plus the open stream's.
   std::atomic<std::uint64_t> missing_packets_base{0}, timeouts_base{0}, resent_base{0}, underruns_base{0};
   std::atomic<std::int64_t> last_done{-1};
   std::atomic<std::int64_t> clock_offset{0};

@@ -87,6 +87,12 @@ void AravisCamera::State::on_buffer_done(ArvBuffer*) {
     guint64 completed = 0, failures = 0, under = 0;
     arv_stream_get_statistics(stream, &completed, &failures, &under);
     underrun_packets.store(underruns_base.load(std::memory_order_relaxed) + under, std::memory_order_relaxed);
+    if (is_gv) {  // GigE Vision streams count packets
+      guint64 resent = 0, missing = 0;
+      arv_gv_stream_get_statistics(ARV_GV_STREAM(stream), &resent, &missing);
+      missing_packets.store(missing_packets_base.load(std::memory_order_relaxed) + missing, std::memory_order_relaxed);
+      resent_packets.store(resent_base.load(std::memory_order_relaxed) + resent, std::memory_order_relaxed);
+    }
     if (last_sequence >= 0 && f.trigger_sequence > last_sequence + 1) {
       const auto gap = static_cast<std::uint64_t>(f.trigger_sequence - last_sequence - 1);
       (under > underruns_at_last_frame ? underruns : sensor_drops).fetch_add(gap, std::memory_order_relaxed);

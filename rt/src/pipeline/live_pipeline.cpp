@@ -57,6 +57,7 @@ Result<std::unique_ptr<LivePipeline>> LivePipeline::create(const LivePipelineCon
   s.sink = &sink;
   s.camera_count = static_cast<int>(s.cameras.size());
   s.worker_count = config.detector_workers;
+  s.trigger_accounting = TriggerAccounting(config.trigger_log, config.trigger_match_tolerance_ns);
 
   int max_w = 0, max_h = 0;
   for (const CameraModel& m : s.models) {
@@ -141,6 +142,25 @@ void LivePipeline::stop() {
   s.started = false;
 }
 
+camera::CameraCounters LivePipeline::camera_stream_counters(std::size_t index) const {
+  camera::CameraCounters c;
+  if (index >= state_->publishers.size()) return c;
+  const shm::CameraStreamCounters& from = state_->publishers[index].camera_counters();
+  c.frames = from.frames.load();
+  c.incomplete = from.incomplete.load();
+  c.incomplete_missing_packets = from.incomplete_missing_packets.load();
+  c.incomplete_timeouts = from.incomplete_timeouts.load();
+  c.underruns = from.underruns.load();
+  c.sensor_drops = from.sensor_drops.load();
+  c.missing_packets = from.missing_packets.load();
+  c.resent_packets = from.resent_packets.load();
+  c.underrun_packets = from.underrun_packets.load();
+  c.window_changes = from.window_changes.load();
+  c.control_lost = from.control_lost.load();
+  c.reconnects = from.reconnects.load();
+  return c;
+}
+
 PipelineCounters LivePipeline::counters() const {
   const AtomicCounters& a = state_->counters;
   PipelineCounters c;
@@ -153,6 +173,11 @@ PipelineCounters LivePipeline::counters() const {
   c.triggers_partial = a.triggers_partial.load();
   c.frames_paired = a.frames_paired.load();
   c.frames_late = a.frames_late.load();
+  c.trigger_events_matched = a.trigger_events_matched.load();
+  c.trigger_events_matched_late = a.trigger_events_matched_late.load();
+  c.triggers_without_event = a.triggers_without_event.load();
+  c.trigger_events_without_frames = a.trigger_events_without_frames.load();
+  c.trigger_time_mismatches = a.trigger_time_mismatches.load();
   c.setpoints = a.setpoints.load();
   c.windowed_frames = a.windowed_frames.load();
   c.full_frames = a.full_frames.load();

@@ -13,6 +13,7 @@
 #include "dartcatch/rt/pipeline/detection_message.hpp"
 #include "dartcatch/rt/pipeline/doorbell.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
+#include "dartcatch/rt/pipeline/trigger_accounting.hpp"
 #include "dartcatch/rt/pipeline/roi_predictor.hpp"
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/hot_path.hpp"
@@ -46,7 +47,8 @@ struct AtomicCounters {
   std::atomic<std::uint64_t> frames_captured{0}, frames_incomplete{0}, frames_detected{0},
       frames_lost_in_transport{0}, triggers_processed{0}, triggers_partial{0}, frames_late{0}, setpoints{0},
       windowed_frames{0}, full_frames{0}, windowed_pixels{0}, full_pixels{0}, tracks_started{0},
-      roi_engagements{0}, roi_engage_frames_max{0}, frames_paired{0};
+      roi_engagements{0}, roi_engage_frames_max{0}, frames_paired{0}, trigger_events_matched{0}, trigger_events_matched_late{0},
+      triggers_without_event{0}, trigger_events_without_frames{0}, trigger_time_mismatches{0};
 };
 
 // Publishes a camera's filled slots from the camera's own delivery thread (capture_stage.cpp).
@@ -83,6 +85,7 @@ struct LivePipeline::State {
   std::unique_ptr<StereoTracker> tracker;  // tracker thread
   std::unique_ptr<RoiPredictor> roi;       // tracker thread
   std::unique_ptr<StereoPairing> pairing;  // tracker thread
+  TriggerAccounting trigger_accounting{nullptr};  // tracker thread
   StageLatencies latencies;                // tracker thread (read after stop)
   std::atomic<std::uint64_t> live_p50_ns{0}, live_p99_ns{0};
 

@@ -2,6 +2,7 @@
 // trigger order, hands the best track's hit prediction to the setpoint sink, publishes the
 // latest state and the frame's stage times into shm, and tells each camera what to read next.
 #include <algorithm>
+#include <ctime>
 
 #include "pipeline/pipeline_state.hpp"
 
@@ -9,6 +10,13 @@ namespace dartcatch::rt {
 
 namespace {
 
+void store_trigger_accounting(const TriggerAccountingCounters& from, AtomicCounters& to) {
+  to.trigger_events_matched.store(from.events_matched, std::memory_order_relaxed);
+  to.trigger_events_matched_late.store(from.events_matched_late, std::memory_order_relaxed);
+  to.triggers_without_event.store(from.triggers_without_event, std::memory_order_relaxed);
+  to.trigger_events_without_frames.store(from.events_without_frames, std::memory_order_relaxed);
+  to.trigger_time_mismatches.store(from.time_mismatches, std::memory_order_relaxed);
+}
 
 // Tells the core this is a spin-wait (frees the sibling hyper-thread, saves power).
 inline void cpu_relax() {
@@ -71,8 +79,14 @@ void LivePipeline::State::tracker_loop() {
       }
     }
     counters.frames_late.store(pairing->counters().late_frames_dropped, std::memory_order_relaxed);
+    trigger_accounting.settle();
+    if (config.trigger_log != nullptr) store_trigger_accounting(trigger_accounting.counters(), counters);
 
     while (const PairedTrigger* trigger = pairing->next_due(now)) {
+      // The trigger source's own time for this pulse, where it reported one: the measurements'
+      // time base (the cameras' mapping to trigger times is the fallback).
+      const auto event = trigger_accounting.released(trigger->trigger_sequence, trigger->trigger_ns);
+      const std::int64_t trigger_shift_ns = event ? event->host_ns - trigger->trigger_ns : 0;
       std::int64_t last_complete = 0, last_detection = 0;
       bool all_windowed = true;
       for (std::size_t c = 0; c < cameras_n; ++c) {
@@ -85,7 +99,7 @@ void LivePipeline::State::tracker_loop() {
           continue;
         }
         per_camera[c].candidates = {f.candidates.data(), static_cast<std::size_t>(f.candidate_count)};
-        per_camera[c].mid_exposure_ns = f.times.exposure_start_ns + f.exposure_ns / 2;
+        per_camera[c].mid_exposure_ns = f.times.exposure_start_ns + trigger_shift_ns + f.exposure_ns / 2;
         per_camera[c].usable = f.usable;
         const bool windowed = f.window != roi->full_frame(static_cast<int>(c));
         seen[c] = RoiObservation{f.usable, windowed, f.candidate_count > 0};
@@ -201,7 +215,16 @@ void LivePipeline::State::tracker_loop() {
       pairing->pop();
       now = monotonic_ns();
     }
+    if (config.trigger_log != nullptr) store_trigger_accounting(trigger_accounting.counters(), counters);
   }
+  // Stopping: the last triggers' events may still be on their way into the log (the pump runs
+  // until after the pipeline); give them a few milliseconds to be judged.
+  for (int i = 0; i < 25 && trigger_accounting.unsettled() > 0; ++i) {
+    const timespec pause{0, 200'000};
+    nanosleep(&pause, nullptr);
+    trigger_accounting.settle();
+  }
+  if (config.trigger_log != nullptr) store_trigger_accounting(trigger_accounting.counters(), counters);
 }
 
 }  // namespace dartcatch::rt

@@ -126,6 +126,8 @@ class Publisher {
   detail::LatestBlock& latest_state() const noexcept { return view_->latest(); }
   TelemetryRing& telemetry() const noexcept { return view_->telemetry(); }
   const SegmentCounters& counters() const noexcept { return view_->header->counters; }
+  // The producer writes its camera's stream statistics here (one writer).
+  CameraStreamCounters& camera_counters() const noexcept { return view_->header->camera; }
   const Region& region() const noexcept { return view_->region; }
   std::uint32_t free_slots() const noexcept { return view_->count_free(); }
   std::uint32_t active_readers() const noexcept {

@@ -12,7 +12,7 @@
 namespace dartcatch::shm {
 
 inline constexpr std::uint64_t segment_magic = 0x4443534d46524d31ull;  // "DCSMFRM1"
-inline constexpr std::uint32_t layout_version = 1;
+inline constexpr std::uint32_t layout_version = 2;  // 2: CameraStreamCounters in the header
 inline constexpr std::uint32_t max_readers_limit = 31;  // bit 31 of a slot's holders = producer
 
 struct SegmentConfig {
@@ -48,6 +48,25 @@ struct SegmentCounters {
   std::atomic<std::uint64_t> readers_reclaimed{0};
 };
 
+// The segment's camera, as its driver counts (camera::CameraCounters), copied in by the capture
+// thread every refill (1 ms) so a profiler or monitor in another process sees the stream's health
+// live. One writer; every field is a monotonic counter since the camera started.
+struct CameraStreamCounters {
+  std::atomic<std::uint64_t> frames{0};                      // delivered, complete or not
+  std::atomic<std::uint64_t> incomplete{0};
+  std::atomic<std::uint64_t> incomplete_missing_packets{0};  // of incomplete: packets missing
+  std::atomic<std::uint64_t> incomplete_timeouts{0};         // of incomplete: closed by the frame timeout
+  std::atomic<std::uint64_t> underruns{0};                   // frames lost: no queued buffer
+  std::atomic<std::uint64_t> sensor_drops{0};                // frames the camera lost itself
+  std::atomic<std::uint64_t> missing_packets{0};             // packets never received, after resends
+  std::atomic<std::uint64_t> resent_packets{0};
+  std::atomic<std::uint64_t> underrun_packets{0};            // packets that met no queued buffer
+  std::atomic<std::uint64_t> window_changes{0};
+  std::atomic<std::uint64_t> control_lost{0};
+  std::atomic<std::uint64_t> reconnects{0};
+  std::atomic<std::uint64_t> updated_ns{0};                  // host CLOCK_MONOTONIC of the last copy
+};
+
 struct alignas(64) SegmentHeader {
   std::uint64_t magic = 0;
   std::uint32_t layout_version = 0;
@@ -65,6 +84,7 @@ struct alignas(64) SegmentHeader {
   alignas(64) std::atomic<std::uint32_t> active_reader_mask{0};
   alignas(64) std::atomic<std::uint64_t> free_list_head{0};  // (tag << 32) | slot index
   alignas(64) SegmentCounters counters;
+  alignas(64) CameraStreamCounters camera;
 };
 
 // Fills the identity fields that attach() compares (not the state, ids or counters).

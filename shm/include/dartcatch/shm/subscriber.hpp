@@ -94,6 +94,7 @@ class Subscriber {
     return view_->readers[reader_].ring_full_drops.load(std::memory_order_relaxed);
   }
   const SegmentCounters& counters() const noexcept { return view_->header->counters; }
+  const CameraStreamCounters& camera_counters() const noexcept { return view_->header->camera; }
   const detail::LatestBlock& latest_state() const noexcept { return view_->latest(); }
   const TelemetryRing& telemetry() const noexcept { return view_->telemetry(); }
   const Region& region() const noexcept { return view_->region; }

@@ -77,6 +77,8 @@ struct RunConfig {
   rt::ThreadPlacement robot_thread{"dc-robot", 0, {}};
   CanRunConfig can;
   rt::ThreadPlacement can_thread{"dc-can", 0, {}};
+  // Drains the trigger source into the pipeline's trigger log every 0.5 ms (docs/trigger.md).
+  rt::ThreadPlacement trigger_thread{"dc-trigger", 60, {}};
   rt::LivePipelineConfig pipeline;
   double status_interval_s = 1.0;     // live status line period
 };

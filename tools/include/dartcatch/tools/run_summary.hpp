@@ -43,6 +43,12 @@ struct RunSummary {
   std::uint64_t camera_drops = 0;        // lost by the camera itself
   std::uint64_t discarded_at_stop = 0;   // still in transfer when the run stopped
   std::uint64_t transport_lost = 0;      // shm ring or worker queue full
+  // The cameras' stream statistics summed, as the shm segments' counters show them.
+  camera::CameraCounters stream;
+  // Frames against the trigger source's events (0 when the cell has no source).
+  bool trigger_source = false;
+  std::uint64_t trigger_events_matched = 0, trigger_events_matched_late = 0, triggers_without_event = 0, trigger_events_without_frames = 0,
+                trigger_time_mismatches = 0;
   // setpoints: can — what the CAN sink saw, and what the robot reports over the bus.
   bool robot_over_can = false;
   std::uint64_t can_sent = 0, can_queue_full = 0, can_replaced = 0, can_failed = 0, can_expired = 0, can_heartbeats = 0;

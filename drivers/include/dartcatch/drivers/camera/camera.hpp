@@ -48,6 +48,14 @@ struct CameraCounters {
   std::uint64_t sensor_drops = 0;    // the camera lost the frame itself (never delivered)
   std::uint64_t window_changes = 0;  // readout windows applied
   std::uint64_t discarded_at_stop = 0;  // exposed but still in transfer when stop() came
+  // Transport statistics of cameras with a packet stream (GigE/USB3 Vision; 0 where none).
+  std::uint64_t incomplete_missing_packets = 0;  // of `incomplete`: packets missing
+  std::uint64_t incomplete_timeouts = 0;         // of `incomplete`: closed by the frame timeout
+  std::uint64_t missing_packets = 0;             // packets never received, after resends
+  std::uint64_t resent_packets = 0;              // packets asked for again
+  std::uint64_t underrun_packets = 0;            // packets that met no queued buffer
+  std::uint64_t control_lost = 0;                // times the camera stopped answering
+  std::uint64_t reconnects = 0;                  // times it came back and streams again
 };
 
 struct CameraInfo {

@@ -4,6 +4,8 @@
 // (docs/configuration.md).
 #include <cstdint>
 #include <string>
+
+#include "dartcatch/drivers/trigger/trigger_event_log.hpp"
 #include <vector>
 
 #include "dartcatch/rt/detector/detector.hpp"
@@ -57,6 +59,11 @@ struct LivePipelineConfig {
   ThreadPlacement tracker{"dc-tracker", 70, {}};
   std::uint32_t pool_slots = 16;                    // frame slots per camera segment
   std::string shm_prefix = "/dartcatch";            // segments <prefix>-cam<N>
+  // The trigger source's recent events (filled by a trigger::TriggerPump; must outlive the
+  // pipeline): released triggers are matched against them and take their time from them
+  // (docs/trigger.md). Null: the cameras' trigger times alone.
+  const trigger::TriggerEventLog* trigger_log = nullptr;
+  std::int64_t trigger_match_tolerance_ns = 0;      // 0: a quarter of the trigger period
 };
 
 }  // namespace dartcatch::rt

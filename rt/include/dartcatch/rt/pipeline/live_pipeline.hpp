@@ -45,6 +45,12 @@ struct PipelineCounters {
   // whose frames were all windows.
   std::uint64_t roi_engagements = 0;
   std::uint64_t roi_engage_frames_max = 0;
+  // Against the trigger source's events (LivePipelineConfig::trigger_log; 0 without one).
+  std::uint64_t trigger_events_matched = 0;
+  std::uint64_t trigger_events_matched_late = 0;    // of those: logged after their frames were processed
+  std::uint64_t triggers_without_event = 0;         // frames whose trigger the source never reported
+  std::uint64_t trigger_events_without_frames = 0;  // pulses no camera delivered a frame for
+  std::uint64_t trigger_time_mismatches = 0;        // frames' trigger time and the event's disagree
 };
 
 // Latency per stage (µs), from the frames' timestamps, measured on the tracker thread.
@@ -79,6 +85,9 @@ class LivePipeline {
   void stop();
 
   PipelineCounters counters() const;
+  // Camera `index`'s stream statistics as its shm segment shows them to other processes (the
+  // capture thread copies them in every 1 ms, and once more when it stops).
+  camera::CameraCounters camera_stream_counters(std::size_t index) const;
   // Valid after stop() (the tracker thread owns them while running).
   const StageLatencies& latencies() const;
   // Live view for a status line: median and p99 of frame complete -> setpoint so far (µs).
