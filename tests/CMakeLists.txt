@@ -41,3 +41,5 @@ set_tests_properties(vm_can PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)
 # The command itself over GigE (network/fake_gige_run_test.cpp runs the built binary).
 target_compile_definitions(fake_gige_run_test PRIVATE DARTCATCH_BINARY="$<TARGET_FILE:dartcatch>")
 add_dependencies(fake_gige_run_test dartcatch)
+target_compile_definitions(trigger_command_test PRIVATE DARTCATCH_BINARY="$<TARGET_FILE:dartcatch>")
+add_dependencies(trigger_command_test dartcatch)

@@ -16,5 +16,6 @@ int run_run(Args args);
 int run_cameras(Args args);
 int run_record(Args args);
 int run_robot_sim(Args args);
+int run_trigger(Args args);
 
 }  // namespace dartcatch::tools
