@@ -63,6 +63,7 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
   epoch_ns_ = rt::monotonic_ns() + start_margin_ns;
   clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);
   trigger_source_ = std::make_unique<sim::SimTriggerSource>(*clock_);
+  trigger_log_ = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, clock_->period_ns());
   for (int c = 0; c < static_cast<int>(rig_.size()); ++c) {
     sim::SimCameraConfig cam;
     cam.camera = c;

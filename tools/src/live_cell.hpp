@@ -15,6 +15,7 @@
 #include "dartcatch/drivers/sim/sim_camera.hpp"
 #include "dartcatch/drivers/sim/sim_robot_thread.hpp"
 #include "dartcatch/drivers/sim/sim_trigger_source.hpp"
+#include "dartcatch/drivers/trigger/trigger_event_log.hpp"
 #include "dartcatch/drivers/trigger/trigger_source.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
@@ -49,11 +50,16 @@ class LiveCell {
   virtual std::int64_t exposure_ns() const = 0;
   // The cameras' own counters in words, for the end of the run (empty: nothing beyond the summary).
   virtual std::vector<std::string> camera_report() const { return {}; }
-  // The trigger line's source and the settings it runs with; the run drains it into the log the
-  // pipeline matches frames against (docs/trigger.md). Null: the host has no source of its own.
+  // The trigger line's source, the settings it runs with, and the log of its events that the
+  // cameras number frames by and the pipeline matches frames against; the run starts the source
+  // and drains it into the log (docs/trigger.md). Null: the host has no source of its own.
   virtual trigger::TriggerSource* trigger_source() { return nullptr; }
+  virtual trigger::TriggerEventLog* trigger_log() { return nullptr; }
   virtual trigger::TriggerSettings trigger_settings() const { return {}; }
 };
+
+// Recent trigger events a cell's log keeps: 4 s at 250 Hz, far beyond the pairing wait.
+inline constexpr std::size_t kTriggerLogCapacity = 1024;
 
 // The throws a run of this configuration gets (sim.throws, or as many as its duration holds).
 int throws_for_run(const RunConfig& config);
@@ -91,6 +97,7 @@ class LiveSimCell final : public LiveCell {
   std::int64_t trigger_ns(std::int64_t seq) const override { return clock_->trigger_ns(seq); }
   std::int64_t exposure_ns() const override { return scene_.exposure_ns; }
   trigger::TriggerSource* trigger_source() override { return trigger_source_.get(); }
+  trigger::TriggerEventLog* trigger_log() override { return trigger_log_.get(); }
   trigger::TriggerSettings trigger_settings() const override;
 
  private:
@@ -103,6 +110,7 @@ class LiveSimCell final : public LiveCell {
   std::unique_ptr<sim::TriggerClock> clock_;
   std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;
   std::unique_ptr<sim::SimTriggerSource> trigger_source_;  // the clock's pulses as events
+  std::unique_ptr<trigger::TriggerEventLog> trigger_log_;
   setpoint::InProcessSink sink_;
   std::unique_ptr<sim::SimRobotThread> robot_;
   std::mutex warnings_mutex_;  // the threads' start-up only

@@ -30,8 +30,6 @@ constexpr std::int64_t kWarmupNs = 1'000'000'000;
 // pre-faulted and locked, buffers, threads) takes a few hundred ms; with 300 ms the first
 // frames were rendered late, back to back, and ran out of buffers.
 constexpr std::int64_t kStartMarginNs = 1'500'000'000;
-// Recent trigger events kept: 4 s at 250 Hz, far beyond the pairing wait.
-constexpr std::size_t kTriggerLogCapacity = 1024;
 
 // Frames lost anywhere: by the camera, for want of a free buffer, in transport, or late.
 std::uint64_t frames_dropped(const camera::CameraCounters& cams, const rt::PipelineCounters& c) {
@@ -159,17 +157,16 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   }
   // The trigger source's events, drained into the log the pipeline matches frames against.
   rt::LivePipelineConfig pipeline_config = config.pipeline;
-  std::unique_ptr<trigger::TriggerEventLog> trigger_log;
   std::unique_ptr<trigger::TriggerPump> trigger_pump;
   trigger::TriggerSource* trigger_source = cell.trigger_source();
-  if (trigger_source != nullptr) {
+  trigger::TriggerEventLog* trigger_log = cell.trigger_log();
+  if (trigger_source != nullptr && trigger_log != nullptr) {
     const trigger::TriggerSettings settings = cell.trigger_settings();
     if (auto on = trigger_source->start(settings); !on) return fail("trigger " + trigger_source->name() + ": " + on.error().message);
-    trigger_log = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, std::llround(1e9 / settings.rate_hz));
     trigger_pump = std::make_unique<trigger::TriggerPump>(
         *trigger_source, *trigger_log, trigger::TriggerPumpConfig{500'000, config.trigger_thread.priority, config.trigger_thread.cpus, "dc-trigger", {}});
     for (const std::string& w : trigger_pump->start()) say(hooks.warning, w);
-    pipeline_config.trigger_log = trigger_log.get();
+    pipeline_config.trigger_log = trigger_log;
   }
   auto pipeline = rt::LivePipeline::create(pipeline_config, cell.cameras(), cell.camera_models(), *sink);
   if (!pipeline) return std::unexpected(pipeline.error());
@@ -215,8 +212,10 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   }
   const std::int64_t stopped_at = now_ns();
   live.stop();
-  if (trigger_pump) trigger_pump->stop();
-  if (trigger_source != nullptr) trigger_source->stop();
+  if (trigger_pump) {
+    trigger_pump->stop();
+    trigger_source->stop();
+  }
   cell.robot().stop();
   if (can_sink) can_sink->stop();  // after the pipeline: nothing offers any more
   const std::uint64_t allocations = rt::hot_path::allocations() - allocations_at_warmup;
@@ -226,7 +225,7 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   result.camera_report = cell.camera_report();
   result.summary = summarise_run(1e-9 * static_cast<double>(stopped_at - epoch), cell, live, result.outcomes,
                                  rt::hot_path::counting_enabled() && warmed_up, allocations);
-  result.summary.trigger_source = trigger_source != nullptr;
+  result.summary.trigger_source = trigger_pump != nullptr;
   if (can_sink) add_can_summary(result.summary, *can_sink, cell.throws_landed_by(stopped_at));
   return result;
 }
