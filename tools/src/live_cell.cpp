@@ -23,13 +23,7 @@ int throws_for_run(const RunConfig& config) {
 camera::CameraCounters sum_counters(const std::vector<camera::Camera*>& cameras) {
   camera::CameraCounters sum;
   for (const camera::Camera* c : cameras) {
-    const camera::CameraCounters k = c->counters();
-    sum.frames += k.frames;
-    sum.incomplete += k.incomplete;
-    sum.underruns += k.underruns;
-    sum.sensor_drops += k.sensor_drops;
-    sum.window_changes += k.window_changes;
-    sum.discarded_at_stop += k.discarded_at_stop;
+    sum += c->counters();
   }
   return sum;
 }

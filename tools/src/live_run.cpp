@@ -58,22 +58,7 @@ RunSummary summarise_run(double seconds, const LiveCell& cell, const rt::LivePip
   s.triggers_without_event = c.triggers_without_event;
   s.trigger_events_without_frames = c.trigger_events_without_frames;
   s.trigger_time_mismatches = c.trigger_time_mismatches;
-  for (std::size_t i = 0; i < cell.camera_count(); ++i) {
-    const camera::CameraCounters k = live.camera_stream_counters(i);
-    camera::CameraCounters& t = s.stream;
-    t.frames += k.frames;
-    t.incomplete += k.incomplete;
-    t.incomplete_missing_packets += k.incomplete_missing_packets;
-    t.incomplete_timeouts += k.incomplete_timeouts;
-    t.underruns += k.underruns;
-    t.sensor_drops += k.sensor_drops;
-    t.missing_packets += k.missing_packets;
-    t.resent_packets += k.resent_packets;
-    t.underrun_packets += k.underrun_packets;
-    t.window_changes += k.window_changes;
-    t.control_lost += k.control_lost;
-    t.reconnects += k.reconnects;
-  }
+  for (std::size_t i = 0; i < cell.camera_count(); ++i) s.stream += live.camera_stream_counters(i);
   s.frames_late = c.frames_late;
   s.camera_frames = cell.camera_frames_finished();
   s.triggers = s.camera_frames / std::max<std::size_t>(cell.camera_count(), 1);

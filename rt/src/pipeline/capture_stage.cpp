@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dartcatch/rt/pipeline/own_frame_clock.hpp"
+#include "pipeline/camera_stream_counters.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -51,22 +52,8 @@ void LivePipeline::State::publish_frame(int camera_index, const camera::Captured
 
 namespace {
 
-// The driver's counters into the segment, for whoever watches from another process.
-void copy_camera_counters(const camera::CameraCounters& c, shm::CameraStreamCounters& to, const timespec& now) {
-  constexpr auto relaxed = std::memory_order_relaxed;
-  to.frames.store(c.frames, relaxed);
-  to.incomplete.store(c.incomplete, relaxed);
-  to.incomplete_missing_packets.store(c.incomplete_missing_packets, relaxed);
-  to.incomplete_timeouts.store(c.incomplete_timeouts, relaxed);
-  to.underruns.store(c.underruns, relaxed);
-  to.sensor_drops.store(c.sensor_drops, relaxed);
-  to.missing_packets.store(c.missing_packets, relaxed);
-  to.resent_packets.store(c.resent_packets, relaxed);
-  to.underrun_packets.store(c.underrun_packets, relaxed);
-  to.window_changes.store(c.window_changes, relaxed);
-  to.control_lost.store(c.control_lost, relaxed);
-  to.reconnects.store(c.reconnects, relaxed);
-  to.updated_ns.store(static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(now.tv_nsec), relaxed);
+std::uint64_t to_ns(const timespec& t) {
+  return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(t.tv_nsec);
 }
 
 }  // namespace
@@ -96,7 +83,7 @@ void LivePipeline::State::capture_loop(int camera_index) {
         break;
       }
     }
-    copy_camera_counters(camera.counters(), publisher.camera_counters(), next);
+    detail::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
     // Absolute times: the refills keep their rate however long one took.
     next.tv_nsec += kRefillPeriodNs;
     if (next.tv_nsec >= 1'000'000'000) {
@@ -106,7 +93,7 @@ void LivePipeline::State::capture_loop(int camera_index) {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
   clock_gettime(CLOCK_MONOTONIC, &next);
-  copy_camera_counters(camera.counters(), publisher.camera_counters(), next);
+  detail::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
 }
 
 }  // namespace dartcatch::rt

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <string>
 
+#include "pipeline/camera_stream_counters.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -143,22 +144,8 @@ void LivePipeline::stop() {
 }
 
 camera::CameraCounters LivePipeline::camera_stream_counters(std::size_t index) const {
-  camera::CameraCounters c;
-  if (index >= state_->publishers.size()) return c;
-  const shm::CameraStreamCounters& from = state_->publishers[index].camera_counters();
-  c.frames = from.frames.load();
-  c.incomplete = from.incomplete.load();
-  c.incomplete_missing_packets = from.incomplete_missing_packets.load();
-  c.incomplete_timeouts = from.incomplete_timeouts.load();
-  c.underruns = from.underruns.load();
-  c.sensor_drops = from.sensor_drops.load();
-  c.missing_packets = from.missing_packets.load();
-  c.resent_packets = from.resent_packets.load();
-  c.underrun_packets = from.underrun_packets.load();
-  c.window_changes = from.window_changes.load();
-  c.control_lost = from.control_lost.load();
-  c.reconnects = from.reconnects.load();
-  return c;
+  if (index >= state_->publishers.size()) return {};
+  return detail::load_stream_counters(state_->publishers[index].camera_counters());
 }
 
 PipelineCounters LivePipeline::counters() const {

@@ -56,6 +56,24 @@ struct CameraCounters {
   std::uint64_t underrun_packets = 0;            // packets that met no queued buffer
   std::uint64_t control_lost = 0;                // times the camera stopped answering
   std::uint64_t reconnects = 0;                  // times it came back and streams again
+
+  // Sums (several cameras' counters into one).
+  CameraCounters& operator+=(const CameraCounters& o) {
+    frames += o.frames;
+    incomplete += o.incomplete;
+    underruns += o.underruns;
+    sensor_drops += o.sensor_drops;
+    window_changes += o.window_changes;
+    discarded_at_stop += o.discarded_at_stop;
+    incomplete_missing_packets += o.incomplete_missing_packets;
+    incomplete_timeouts += o.incomplete_timeouts;
+    missing_packets += o.missing_packets;
+    resent_packets += o.resent_packets;
+    underrun_packets += o.underrun_packets;
+    control_lost += o.control_lost;
+    reconnects += o.reconnects;
+    return *this;
+  }
 };
 
 struct CameraInfo {
