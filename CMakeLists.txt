@@ -25,6 +25,8 @@ endif()
 
 # One-way layering: drivers -> (shm) -> rt -> tools. Each folder is one library target.
 add_subdirectory(drivers)
+# Beside drivers/: the USB trigger controller's protocol, host driver and device emulator.
+add_subdirectory(firmware_host)
 add_subdirectory(shm)
 add_subdirectory(rt)
 add_subdirectory(tools)

@@ -25,6 +25,11 @@ foreach(label unit sim live network)
   endforeach()
 endforeach()
 
+# The USB trigger controller's protocol core and clock-sync fit (firmware_host/, issue 8).
+foreach(name trigger_protocol_test trigger_device_core_test clock_sync_fit_test)
+  target_link_libraries(${name} PRIVATE dartcatch_firmware_host)
+endforeach()
+
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh)
 set_tests_properties(layering PROPERTIES LABELS unit)
 
