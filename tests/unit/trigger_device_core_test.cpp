@@ -141,16 +141,16 @@ TEST(TriggerDeviceCore, CountReachedFlagsTheLastEventAndStops) {
 
 TEST(TriggerDeviceCore, AFullQueueDropsAndFlagsTheNextRecord) {
   DeviceCore core(identity());
-  send(core, Request::configure, encoded(configure(1'000)));
+  send(core, Request::configure, encoded(configure(100'000)));  // the identity's 10 kHz maximum
   send(core, Request::start, encoded(Start{1}), 0);
   const std::int64_t overrun = 10;
-  core.tick(static_cast<std::int64_t>(DeviceCore::kQueueCapacity + overrun) * 1'000);
+  core.tick(static_cast<std::int64_t>(DeviceCore::kQueueCapacity + overrun) * 100'000);
   EXPECT_EQ(core.queued(), DeviceCore::kQueueCapacity);
   EXPECT_EQ(status_of(core).events_dropped, static_cast<std::uint64_t>(overrun));
   std::vector<EventRecord> events = drain(core);
   ASSERT_EQ(events.size(), DeviceCore::kQueueCapacity);
   EXPECT_EQ(events.back().sequence, DeviceCore::kQueueCapacity - 1);
-  core.tick(static_cast<std::int64_t>(DeviceCore::kQueueCapacity + overrun + 1) * 1'000);
+  core.tick(static_cast<std::int64_t>(DeviceCore::kQueueCapacity + overrun + 1) * 100'000);
   events = drain(core);
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].sequence, DeviceCore::kQueueCapacity + overrun);
@@ -160,9 +160,9 @@ TEST(TriggerDeviceCore, AFullQueueDropsAndFlagsTheNextRecord) {
 
 TEST(TriggerDeviceCore, TakeRecordsWritesWholeRecordsOnly) {
   DeviceCore core(identity());
-  send(core, Request::configure, encoded(configure(1'000)));
+  send(core, Request::configure, encoded(configure(100'000)));
   send(core, Request::start, encoded(Start{1}), 0);
-  core.tick(3'000);
+  core.tick(300'000);
   std::array<std::uint8_t, 2 * kEventRecordSize + 10> buf{};
   EXPECT_EQ(core.take_records(Out(buf)), 2 * kEventRecordSize);
   EXPECT_EQ(core.queued(), 1u);
