@@ -69,6 +69,10 @@ struct ClockSyncStatus {
   double drift_ppm = 0.0;
   double residual_ns = 0.0;             // RMS of the accepted exchanges around the fit
   std::int64_t last_ping_round_trip_ns = 0;
+  // Bounds that follow from causality (the device stamped between the host's send and receive):
+  // |mapped - true| for device times within the fit's window, and |fitted - true drift|. 0: none yet.
+  double mapping_bound_ns = 0.0;
+  double drift_bound_ppm = 0.0;
 };
 
 // Monotonic since the source was created.
