@@ -204,6 +204,7 @@ class UsbTrigger final : public trigger::TriggerSource {
     expected_device_sequence_ = 0;
     if (!resume) next_sequence_ = 0;
     sequence_base_ = next_sequence_;
+    session_open_ = true;
     n = proto::encode(proto::Start{session_}, proto::Out(message_));
     if (auto ok = link_->command(proto::Request::start, {message_.data(), n}); !ok) return fail(name_ + ": " + ok.error().message);
     settings_ = s;
@@ -274,6 +275,7 @@ class UsbTrigger final : public trigger::TriggerSource {
     }
     in_flight_ = 0;
     link_.reset();
+    session_open_ = false;  // until the next START on the next connection
     if (!quit_.load()) {
       disconnects_.fetch_add(1, std::memory_order_relaxed);
       state_.store(trigger::TriggerState::disconnected, std::memory_order_release);
@@ -327,7 +329,9 @@ class UsbTrigger final : public trigger::TriggerSource {
         last_error_.store("usb trigger: malformed event record (dropped; a sequence gap will count it)", std::memory_order_release);
         continue;
       }
-      if (r.session != session_ || r.sequence < expected_device_sequence_) continue;  // an earlier run's
+      // Not of the current run: an earlier run's, or sent before this connection's START (a FIFO
+      // the device filled before the unplug and flushed after the replug).
+      if (!session_open_ || r.session != session_ || r.sequence < expected_device_sequence_) continue;
       if (r.sequence > expected_device_sequence_)
         sequence_gaps_.fetch_add(r.sequence - expected_device_sequence_, std::memory_order_relaxed);
       expected_device_sequence_ = r.sequence + 1;
@@ -379,6 +383,7 @@ class UsbTrigger final : public trigger::TriggerSource {
   std::int64_t uncertainty_ns_ = 1;
   std::uint16_t ping_id_ = 0;
   std::uint32_t session_ = 0;
+  bool session_open_ = false;
   std::uint32_t runs_ = 0;
   std::uint64_t expected_device_sequence_ = 0;
   std::uint64_t sequence_base_ = 0;

@@ -264,6 +264,16 @@ TEST(VmUsb, UnplugAndReplugRecoverAndStreamingResumes) {
   EXPECT_EQ(s.counters.reconnects, 1u);
   EXPECT_STREQ(s.last_error, "");
   // The sequence goes on where it left off; time goes on forwards.
+  const auto show = [](const char* what, const std::vector<trigger::TriggerEvent>& v) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (i < 3 || i + 3 >= v.size() || (i > 0 && v[i].device_ns - v[i - 1].device_ns != 5'000'000))
+        std::printf("%s[%zu]: sequence %lld device %lld host %lld\n", what, i, static_cast<long long>(v[i].sequence),
+                    static_cast<long long>(v[i].device_ns), static_cast<long long>(v[i].host_ns));
+  };
+  show("before", before);
+  show("tail", tail);
+  show("after", after);
+  std::printf("--- emulator ---\n%s", emulator.log().c_str());
   std::vector<trigger::TriggerEvent> all = before;
   all.insert(all.end(), tail.begin(), tail.end());
   for (std::size_t i = 1; i < all.size(); ++i) ASSERT_EQ(all[i].sequence, all[i - 1].sequence + 1);
