@@ -111,13 +111,15 @@ void ClockSync::refit() {
 
   // 3. Statistics and causal bounds over the kept set.
   std::size_t k = 0;
-  double ss = 0.0, sabs = 0.0, sxx = 0.0, xmin = 0.0, xmax = 0.0;
+  double ss = 0.0, sh = 0.0, sabs_h = 0.0, sxx = 0.0, xmin = 0.0, xmax = 0.0;
   std::int64_t max_rtt = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!keep[i]) continue;
     const double r = y[i] - (a + b * (x[i] - xm));
+    const double h = static_cast<double>(rtt[i]) / 2.0;  // this exchange's midpoint errs by at most h
     ss += r * r;
-    sabs += std::fabs(x[i] - xm);
+    sh += h;
+    sabs_h += std::fabs(x[i] - xm) * h;
     sxx += (x[i] - xm) * (x[i] - xm);
     if (k == 0 || x[i] < xmin) xmin = x[i];
     if (k == 0 || x[i] > xmax) xmax = x[i];
@@ -139,9 +141,10 @@ void ClockSync::refit() {
   f.offset_ns = a - b * static_cast<double>(f.centre_device_ns);
   f.residual_ns = std::sqrt(ss / static_cast<double>(k));
   f.max_kept_round_trip_ns = max_rtt;
-  const double h = static_cast<double>(max_rtt) / 2.0;
-  f.offset_bound_ns = h;
-  f.drift_bound = line && sxx > 0.0 ? h * sabs / sxx : 0.0;
+  // The line's error is the least-squares fit of the midpoints' errors e_i, |e_i| <= h_i: at the
+  // centroid it is their mean, its slope sum (x_i - mean) e_i / sum (x_i - mean)^2.
+  f.offset_bound_ns = sh / static_cast<double>(k);
+  f.drift_bound = line && sxx > 0.0 ? sabs_h / sxx : 0.0;
   f.window_ns = static_cast<std::int64_t>(xmax - xmin);
   f.converged = line && k >= options_.min_pings;
   fit_ = f;

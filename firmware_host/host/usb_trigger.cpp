@@ -56,6 +56,17 @@ class UsbTrigger final : public trigger::TriggerSource {
         ping_period_ns_(static_cast<std::int64_t>(1e9 / config.ping_rate_hz)) {
     if (match_.serial.empty()) match_.serial = serial_of(link->where());
     name_ = "usb " + detail::describe(match_);
+    // Arrivals by hotplug where libusb has it (a context of its own: a connection's context
+    // dies with the connection), else by polling; both run while disconnected.
+    if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG)) {
+      if (auto watch = UsbContext::create()) {
+        watch_ = *watch;
+        if (libusb_hotplug_register_callback(watch_->get(), LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED, LIBUSB_HOTPLUG_NO_FLAGS,
+                                             match_.vendor_id, match_.product_id, LIBUSB_HOTPLUG_MATCH_ANY, &UsbTrigger::on_arrived,
+                                             this, nullptr) != LIBUSB_SUCCESS)
+          watch_.reset();
+      }
+    }
     adopt(std::move(link));
     thread_ = std::thread([this] { run(); });
   }
@@ -129,9 +140,13 @@ class UsbTrigger final : public trigger::TriggerSource {
       if (link_ && lost_) drop_link();
       if (!link_) {
         const std::int64_t now = monotonic_ns();
-        if (now >= next_retry && !failed_) {
+        if ((now >= next_retry || arrived_) && !failed_) {
+          arrived_ = false;
           next_retry = now + kRetryNs;
           reconnect();
+        } else if (watch_) {
+          timeval tv{0, 10'000};
+          libusb_handle_events_timeout_completed(watch_->get(), &tv, nullptr);
         } else {
           std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
@@ -243,6 +258,12 @@ class UsbTrigger final : public trigger::TriggerSource {
   void adopt(std::unique_ptr<UsbLink> link) {
     link_ = std::move(link);
     lost_ = false;
+    // Departures by hotplug where libusb has it; failing transfers and pings say it anyway.
+    left_callback_registered_ =
+        libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) &&
+        libusb_hotplug_register_callback(link_->context(), LIBUSB_HOTPLUG_EVENT_DEVICE_LEFT, LIBUSB_HOTPLUG_NO_FLAGS, match_.vendor_id,
+                                         match_.product_id, LIBUSB_HOTPLUG_MATCH_ANY, &UsbTrigger::on_left, this,
+                                         &left_callback_) == LIBUSB_SUCCESS;
     sync_.reset();
     for (int i = 0; i < kBurstPings && !lost_; ++i) ping_once();
     const int packet = link_->max_packet();
@@ -274,6 +295,8 @@ class UsbTrigger final : public trigger::TriggerSource {
       t = nullptr;  // on a time-out the transfer is leaked rather than freed under libusb
     }
     in_flight_ = 0;
+    if (left_callback_registered_) libusb_hotplug_deregister_callback(link_->context(), left_callback_);
+    left_callback_registered_ = false;
     link_.reset();
     session_open_ = false;  // until the next START on the next connection
     if (!quit_.load()) {
@@ -307,6 +330,17 @@ class UsbTrigger final : public trigger::TriggerSource {
       return;
     }
     last_error_.store("", std::memory_order_release);
+  }
+
+  static int LIBUSB_CALL on_left(libusb_context*, libusb_device* device, libusb_hotplug_event, void* user) {
+    auto* self = static_cast<UsbTrigger*>(user);
+    if (self->link_ && device == libusb_get_device(self->link_->handle())) self->lost_ = true;
+    return 0;
+  }
+
+  static int LIBUSB_CALL on_arrived(libusb_context*, libusb_device*, libusb_hotplug_event, void* user) {
+    static_cast<UsbTrigger*>(user)->arrived_ = true;
+    return 0;
   }
 
   static void LIBUSB_CALL on_transfer(libusb_transfer* t) {
@@ -375,6 +409,10 @@ class UsbTrigger final : public trigger::TriggerSource {
 
   // Event thread only.
   std::unique_ptr<UsbLink> link_;
+  std::shared_ptr<UsbContext> watch_;  // hotplug arrivals (null: libusb has no hotplug)
+  libusb_hotplug_callback_handle left_callback_ = 0;
+  bool left_callback_registered_ = false;
+  bool arrived_ = false;
   bool lost_ = false;
   bool failed_ = false;
   bool want_running_ = false;

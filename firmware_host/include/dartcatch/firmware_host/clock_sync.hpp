@@ -10,9 +10,9 @@
 //   2. least squares of y = midpoint - device against x = device (a line once the exchanges span
 //      min_window_ns, an offset before that), iterated with residuals beyond max(4 * 1.4826 *
 //      MAD, 10 us) rejected, until the kept set stops changing;
-//   3. bounds that follow from causality alone: with h = the largest half round trip kept, the
-//      fitted line is within h of the truth at the kept exchanges' centroid, and its slope within
-//      h * sum|x - mean| / sum (x - mean)^2.
+//   3. bounds that follow from causality alone: with h_i = half of kept exchange i's round trip
+//      (its midpoint errs by at most that), the fitted line is within mean(h_i) of the truth at
+//      the kept exchanges' centroid, and its slope within sum |x_i - mean| h_i / sum (x_i - mean)^2.
 // Fixed capacity, no allocation: add() may run on the driver's event thread.
 #include <array>
 #include <cstddef>
