@@ -63,30 +63,38 @@ void ClockSync::refit() {
     keep[i] = rtt[i] >= 0 && rtt[i] <= gate;
   }
 
-  // 2. Least squares with residual rejection until the kept set is stable.
+  // 2. Weighted least squares, w_i = 1 / h_i^2 with h_i = half of exchange i's round trip (the
+  // bound on its midpoint's error): the quick exchanges, the most symmetric ones, carry the fit.
+  // Residual rejection until the kept set is stable.
+  std::array<double, N> w{};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = std::max(static_cast<double>(rtt[i]) / 2.0, 1000.0);
+    w[i] = 1.0 / (h * h);
+  }
   double a = 0.0, b = 0.0, xm = 0.0;
   bool line = false;
   for (int iteration = 0; iteration < 8; ++iteration) {
     std::size_t k = 0;
-    double sx = 0.0, sy = 0.0, xmin = 0.0, xmax = 0.0;
+    double sw = 0.0, sx = 0.0, sy = 0.0, xmin = 0.0, xmax = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       if (!keep[i]) continue;
       if (k == 0 || x[i] < xmin) xmin = x[i];
       if (k == 0 || x[i] > xmax) xmax = x[i];
-      sx += x[i];
-      sy += y[i];
+      sw += w[i];
+      sx += w[i] * x[i];
+      sy += w[i] * y[i];
       ++k;
     }
     if (k == 0) break;
-    xm = sx / static_cast<double>(k);
-    const double ym = sy / static_cast<double>(k);
+    xm = sx / sw;
+    const double ym = sy / sw;
     line = k >= 2 && (xmax - xmin) >= static_cast<double>(options_.min_window_ns);
     double sxx = 0.0, sxy = 0.0;
     if (line) {
       for (std::size_t i = 0; i < n; ++i) {
         if (!keep[i]) continue;
-        sxx += (x[i] - xm) * (x[i] - xm);
-        sxy += (x[i] - xm) * (y[i] - ym);
+        sxx += w[i] * (x[i] - xm) * (x[i] - xm);
+        sxy += w[i] * (x[i] - xm) * (y[i] - ym);
       }
       line = sxx > 0.0;
     }
@@ -109,18 +117,21 @@ void ClockSync::refit() {
     if (!changed) break;
   }
 
-  // 3. Statistics and causal bounds over the kept set.
+  // 3. Statistics and causal bounds over the kept set. The line's error is the weighted fit of
+  // the midpoints' errors e_i, |e_i| <= h_i: at the weighted centroid it is their weighted mean,
+  // its slope sum w_i (x_i - mean) e_i / sum w_i (x_i - mean)^2.
   std::size_t k = 0;
-  double ss = 0.0, sh = 0.0, sabs_h = 0.0, sxx = 0.0, xmin = 0.0, xmax = 0.0;
+  double ss = 0.0, sw = 0.0, swh = 0.0, swxh = 0.0, swxx = 0.0, xmin = 0.0, xmax = 0.0;
   std::int64_t max_rtt = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!keep[i]) continue;
     const double r = y[i] - (a + b * (x[i] - xm));
-    const double h = static_cast<double>(rtt[i]) / 2.0;  // this exchange's midpoint errs by at most h
-    ss += r * r;
-    sh += h;
-    sabs_h += std::fabs(x[i] - xm) * h;
-    sxx += (x[i] - xm) * (x[i] - xm);
+    const double h = static_cast<double>(rtt[i]) / 2.0;
+    ss += w[i] * r * r;
+    sw += w[i];
+    swh += w[i] * h;
+    swxh += w[i] * std::fabs(x[i] - xm) * h;
+    swxx += w[i] * (x[i] - xm) * (x[i] - xm);
     if (k == 0 || x[i] < xmin) xmin = x[i];
     if (k == 0 || x[i] > xmax) xmax = x[i];
     max_rtt = std::max(max_rtt, rtt[i]);
@@ -135,16 +146,14 @@ void ClockSync::refit() {
   f.valid = true;
   f.drift_fitted = line;
   f.centre_device_ns = ref + static_cast<std::int64_t>(std::llround(xm));
-  f.a = a;
+  f.a = a + b * (static_cast<double>(f.centre_device_ns - ref) - xm);  // the same line, at the rounded centre
   f.b = b;
   f.drift = b;
-  f.offset_ns = a - b * static_cast<double>(f.centre_device_ns);
-  f.residual_ns = std::sqrt(ss / static_cast<double>(k));
+  f.offset_ns = f.a - b * static_cast<double>(f.centre_device_ns);
+  f.residual_ns = std::sqrt(ss / sw);  // weighted like the fit: the scatter of the exchanges it rests on
   f.max_kept_round_trip_ns = max_rtt;
-  // The line's error is the least-squares fit of the midpoints' errors e_i, |e_i| <= h_i: at the
-  // centroid it is their mean, its slope sum (x_i - mean) e_i / sum (x_i - mean)^2.
-  f.offset_bound_ns = sh / static_cast<double>(k);
-  f.drift_bound = line && sxx > 0.0 ? sabs_h / sxx : 0.0;
+  f.offset_bound_ns = swh / sw;
+  f.drift_bound = line && swxx > 0.0 ? swxh / swxx : 0.0;
   f.window_ns = static_cast<std::int64_t>(xmax - xmin);
   f.converged = line && k >= options_.min_pings;
   fit_ = f;

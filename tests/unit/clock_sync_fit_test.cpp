@@ -111,8 +111,12 @@ TEST(ClockSyncFit, WithoutRejectionTheOutliersWouldSpoilIt) {
   open.residual_floor_ns = 1e12;
   ClockSync naive(open);
   feed(naive, clock, ClockSync::kCapacity, 0.15, 0.05, 7);
+  ClockSync robust;
+  feed(robust, clock, ClockSync::kCapacity, 0.15, 0.05, 7);
   EXPECT_EQ(naive.fit().outliers, 0u);
-  EXPECT_GT(naive.fit().residual_ns, 300'000.0);
+  // The glitched stamps (1 ms off, normal round trip) keep their full weight: ~sqrt(5%) x 1 ms.
+  EXPECT_GT(naive.fit().residual_ns, 150'000.0);
+  EXPECT_GT(naive.fit().residual_ns, 4.0 * robust.fit().residual_ns);
 }
 
 TEST(ClockSyncFit, OffsetOnlyUntilTheExchangesSpanTheWindow) {

@@ -7,12 +7,13 @@
 //
 // The fit, over the newest kCapacity exchanges:
 //   1. round-trip gate: keep exchanges with rtt <= max(2 * median rtt, min rtt + 50 us);
-//   2. least squares of y = midpoint - device against x = device (a line once the exchanges span
-//      min_window_ns, an offset before that), iterated with residuals beyond max(4 * 1.4826 *
-//      MAD, 10 us) rejected, until the kept set stops changing;
-//   3. bounds that follow from causality alone: with h_i = half of kept exchange i's round trip
-//      (its midpoint errs by at most that), the fitted line is within mean(h_i) of the truth at
-//      the kept exchanges' centroid, and its slope within sum |x_i - mean| h_i / sum (x_i - mean)^2.
+//   2. least squares of y = midpoint - device against x = device, weighted 1 / h_i^2 with h_i =
+//      half of exchange i's round trip (a line once the exchanges span min_window_ns, an offset
+//      before that), iterated with residuals beyond max(4 * 1.4826 * MAD, 10 us) rejected, until
+//      the kept set stops changing;
+//   3. bounds that follow from causality alone (exchange i's midpoint errs by at most h_i): the
+//      fitted line is within the weighted mean of h_i of the truth at the kept exchanges'
+//      weighted centroid, and its slope within sum w_i |x_i - mean| h_i / sum w_i (x_i - mean)^2.
 // Fixed capacity, no allocation: add() may run on the driver's event thread.
 #include <array>
 #include <cstddef>
@@ -35,7 +36,7 @@ struct ClockFit {
   std::uint32_t outliers = 0;
   double offset_ns = 0.0;   // host = device * (1 + drift) + offset
   double drift = 0.0;       // fraction (1e-6 = 1 ppm)
-  double residual_ns = 0.0; // RMS of kept exchanges around the line
+  double residual_ns = 0.0; // RMS of kept exchanges around the line, weighted as the fit
   double offset_bound_ns = 0.0;  // at the centroid (centre_device_ns)
   double drift_bound = 0.0;      // fraction; 0 when drift is not fitted
   std::int64_t centre_device_ns = 0;
