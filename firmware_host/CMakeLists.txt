@@ -11,7 +11,8 @@ target_link_libraries(dartcatch_trigger_protocol PRIVATE dartcatch_warnings)
 
 # The host side: clock-sync fit and the libusb driver behind trigger::TriggerSource.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+# GLOBAL: tests/vm/usb talks raw libusb to the emulator too.
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET GLOBAL libusb-1.0)
 find_package(Threads REQUIRED)
 file(GLOB HOST_SOURCES CONFIGURE_DEPENDS host/*.cpp)
 add_library(dartcatch_firmware_host STATIC ${HOST_SOURCES})

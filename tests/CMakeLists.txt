@@ -46,7 +46,7 @@ set_tests_properties(vm_can PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)
 # USB trigger controller (firmware_host/): the libusb driver against the FunctionFS emulator on
 # dummy_hcd (tests/vm/groups/usb).
 add_executable(vm_usb_test vm/usb/vm_usb_test.cpp)
-target_link_libraries(vm_usb_test PRIVATE dartcatch_firmware_host GTest::gtest_main dartcatch_warnings)
+target_link_libraries(vm_usb_test PRIVATE dartcatch_firmware_host PkgConfig::LIBUSB GTest::gtest_main dartcatch_warnings)
 add_dependencies(vm_usb_test dartcatch-trigger-emulator)
 add_test(NAME vm_usb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-vm-tests.sh --build ${CMAKE_BINARY_DIR} usb)
 set_tests_properties(vm_usb PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)

@@ -19,6 +19,9 @@
 #include <thread>
 #include <vector>
 
+#include <libusb.h>
+
+#include "dartcatch/firmware_host/protocol/messages.hpp"
 #include "dartcatch/firmware_host/usb_trigger.hpp"
 
 extern char** environ;
@@ -304,5 +307,66 @@ TEST(VmUsb, AnotherProtocolVersionIsRefusedClearly) {
   EXPECT_NE(m.find("this host speaks version 1"), std::string::npos) << m;
   EXPECT_NE(m.find("future-firmware 2.0"), std::string::npos) << m;
 }
+
+// The device side of refusals, over the real bus: what the emulator (DeviceCore behind
+// FunctionFS) does with requests the driver never sends.
+TEST(VmUsb, MalformedRequestsAreStalledOrRefusedWithTheReasonInTheStatus) {
+  namespace proto = dartcatch::firmware_host::protocol;
+  Emulator emulator("DCRAW");
+  ASSERT_TRUE(emulator.wait_listed({}).has_value()) << emulator.log();
+  libusb_context* ctx = nullptr;
+  ASSERT_EQ(libusb_init(&ctx), 0);
+  libusb_device_handle* h = libusb_open_device_with_vid_pid(ctx, 0x1209, 0x0001);
+  ASSERT_NE(h, nullptr);
+  ASSERT_EQ(libusb_claim_interface(h, 0), 0);
+  const auto status = [&] {
+    std::uint8_t buf[proto::kStatusReplySize];
+    const int n = libusb_control_transfer(h, proto::kRequestTypeIn, static_cast<std::uint8_t>(proto::Request::get_status), 0, 0, buf,
+                                          sizeof buf, 3000);
+    proto::StatusReply s;
+    EXPECT_EQ(n, static_cast<int>(sizeof buf));
+    EXPECT_EQ(proto::decode(proto::In(buf, sizeof buf), s), proto::ProtocolError::ok);
+    return s;
+  };
+  std::uint8_t buf[64] = {};
+  // Unknown request: STALL, reason in the status.
+  EXPECT_EQ(libusb_control_transfer(h, proto::kRequestTypeIn, 0x7E, 0, 0, buf, 8, 3000), LIBUSB_ERROR_PIPE);
+  proto::StatusReply s = status();
+  EXPECT_EQ(s.last_request, 0x7E);
+  EXPECT_EQ(s.last_result, proto::ProtocolError::unknown_request);
+  // Wrong wLength: STALL at SETUP time.
+  EXPECT_EQ(libusb_control_transfer(h, proto::kRequestTypeOut, static_cast<std::uint8_t>(proto::Request::configure), 0, 0, buf, 63, 3000),
+            LIBUSB_ERROR_PIPE);
+  EXPECT_EQ(status().last_result, proto::ProtocolError::bad_setup_length);
+  // A corrupt payload: the data stage is acknowledged, the status says why it was not taken.
+  proto::Configure c;
+  c.period_ns = 10'000'000;
+  c.pulse_width_ns = 100'000;
+  c.enable_mask = 1;
+  ASSERT_EQ(proto::encode(c, proto::Out(buf, sizeof buf)), proto::kConfigureSize);
+  buf[20] ^= 0x40;
+  EXPECT_EQ(libusb_control_transfer(h, proto::kRequestTypeOut, static_cast<std::uint8_t>(proto::Request::configure), 0, 0, buf,
+                                    proto::kConfigureSize, 3000),
+            static_cast<int>(proto::kConfigureSize));
+  s = status();
+  EXPECT_EQ(s.last_result, proto::ProtocolError::bad_crc);
+  EXPECT_EQ(s.state, proto::DeviceState::idle);
+  // START before a valid CONFIGURE.
+  ASSERT_EQ(proto::encode(proto::Start{1}, proto::Out(buf, sizeof buf)), proto::kStartSize);
+  libusb_control_transfer(h, proto::kRequestTypeOut, static_cast<std::uint8_t>(proto::Request::start), 0, 0, buf, proto::kStartSize, 3000);
+  EXPECT_EQ(status().last_result, proto::ProtocolError::not_configured);
+  // And a good one is taken.
+  ASSERT_EQ(proto::encode(c, proto::Out(buf, sizeof buf)), proto::kConfigureSize);
+  libusb_control_transfer(h, proto::kRequestTypeOut, static_cast<std::uint8_t>(proto::Request::configure), 0, 0, buf,
+                          proto::kConfigureSize, 3000);
+  s = status();
+  EXPECT_EQ(s.last_result, proto::ProtocolError::ok);
+  EXPECT_EQ(s.state, proto::DeviceState::configured);
+  EXPECT_EQ(s.command_count, 5u);
+  libusb_release_interface(h, 0);
+  libusb_close(h);
+  libusb_exit(ctx);
+}
+
 
 }  // namespace
