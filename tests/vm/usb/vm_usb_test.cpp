@@ -228,9 +228,10 @@ TEST(VmUsb, StreamsEventsWithoutLossAndTheClockFitMatchesTheEmulatorsClock) {
   std::printf("fitted drift error %.3f ppm (bound %.3f); last event mapped %.0f ns off (bound %.0f); worst event %.0f ns off; "
               "%zu events\n",
               c.drift_ppm - true_drift_ppm, c.drift_bound_ppm, fitted_last - true_host(last), bound_last, worst, events.size());
-  // Before the fit spans 2 s it is an offset only: 500 ppm over up to 3 s is 1.5 ms, plus half a
-  // round trip that the gate keeps (a few ms at worst under emulation).
-  EXPECT_LT(worst, 10e6);
+  // A gross-error check only (a wrong sign or unit would be off by seconds); the precise checks
+  // are the bounds above. Before the fit spans 2 s it is an offset only: 500 ppm over up to 3 s
+  // is 1.5 ms, plus half a kept round trip (up to ~20 ms seen on a loaded host).
+  EXPECT_LT(worst, 25e6);
 }
 
 TEST(VmUsb, UnplugAndReplugRecoverAndStreamingResumes) {
