@@ -1,20 +1,69 @@
 #include "trigger_sources.hpp"
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "dartcatch/drivers/sim/sim_trigger_source.hpp"
+#include "dartcatch/firmware_host/usb_trigger.hpp"
 
 namespace dartcatch::tools {
+
+namespace {
+
+Result<firmware_host::UsbTriggerConfig> usb_config(const TriggerSourceOptions& o) {
+  firmware_host::UsbTriggerConfig c;
+  unsigned vid = 0, pid = 0;
+  char tail = 0;
+  if (std::sscanf(o.vid_pid.c_str(), "%4x:%4x%c", &vid, &pid, &tail) != 2)
+    return fail("trigger usb: --vid-pid must be VID:PID in hex (1209:0001), got '" + o.vid_pid + "'");
+  c.vendor_id = static_cast<std::uint16_t>(vid);
+  c.product_id = static_cast<std::uint16_t>(pid);
+  c.serial = o.serial;
+  c.ping_rate_hz = o.ping_rate_hz;
+  return c;
+}
+
+std::string hex4(unsigned v) {
+  char b[8];
+  std::snprintf(b, sizeof b, "%04x", v);
+  return b;
+}
+
+}  // namespace
 
 Result<std::unique_ptr<trigger::TriggerSource>> open_trigger_source(const TriggerSourceOptions& o) {
   if (o.source == "sim") {
     sim::SceneConfig scene;
     return std::unique_ptr<trigger::TriggerSource>(std::make_unique<sim::SimTriggerSource>(scene));
   }
+  if (o.source == "usb") {
+    auto config = usb_config(o);
+    if (!config) return std::unexpected(config.error());
+    return firmware_host::open_usb_trigger(*config);
+  }
   return fail("trigger: --source must be sim, gpio or usb, got '" + o.source + "'");
 }
 
-Result<std::vector<std::string>> list_trigger_sources(const TriggerSourceOptions&) {
+Result<std::vector<std::string>> list_trigger_sources(const TriggerSourceOptions& o) {
   std::vector<std::string> lines;
   lines.push_back("sim    the simulated trigger line (always there; --source sim)");
+  auto config = usb_config(o);
+  if (!config) return std::unexpected(config.error());
+  firmware_host::UsbTriggerConfig any_serial = *config;
+  any_serial.serial.clear();
+  auto usb = firmware_host::list_usb_triggers(any_serial);
+  if (!usb) {
+    lines.push_back("usb    " + usb.error().message);
+  } else if (usb->empty()) {
+    lines.push_back("usb    no trigger controller " + o.vid_pid + " found");
+  }
+  if (usb) {
+    for (const auto& d : *usb) {
+      lines.push_back("usb    " + hex4(d.vendor_id) + ":" + hex4(d.product_id) + " serial " + d.serial + " at " + d.bus_port + ": " +
+                      d.product + ", protocol " + std::to_string(d.protocol_version) + ", firmware " + d.firmware +
+                      " (--source usb --serial " + d.serial + ")");
+    }
+  }
   return lines;
 }
 
