@@ -12,10 +12,14 @@ PACKAGES="
   libaravis-dev libusb-1.0-0-dev zlib1g-dev aravis-tools-cli
   qemu-system-x86 busybox-static cpio xz-utils binutils
   can-utils iproute2
+  libgpiod-dev gpiod make gcc-12 libelf1
 "
 # The last two lines are for the kernel VM tests (tests/vm, docs/kernel-vm-tests.md): QEMU boots
 # Debian's kernel (fetched at test time, not installed) with an initramfs of busybox, cpio and
 # the test binaries; can-utils (candump, cansend) and iproute2 (ip, tc) are copied into the VM.
+# libgpiod-dev: the GPIO trigger backend (drivers/src/trigger/gpio_*). gpiod (gpioinfo) is copied
+# into the VM; make, gcc-12 (the compiler of Debian's 6.1 kernel) and libelf1 (for the prebuilt
+# kbuild tools) build the gpio-sim module at test time (tests/vm/build-gpio-sim.sh).
 
 missing=""
 for p in $PACKAGES; do

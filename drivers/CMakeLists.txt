@@ -10,3 +10,8 @@ target_link_libraries(dartcatch_drivers PUBLIC Eigen3::Eigen PRIVATE dartcatch_w
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 target_link_libraries(dartcatch_drivers PRIVATE PkgConfig::ARAVIS)
+
+# libgpiod 1.6 for the GPIO trigger source (drivers/src/trigger/gpio_*, docs/trigger.md). Private
+# like Aravis: nothing above drivers/ sees gpiod.h.
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+target_link_libraries(dartcatch_drivers PRIVATE PkgConfig::GPIOD)

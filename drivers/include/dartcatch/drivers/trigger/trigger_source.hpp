@@ -79,6 +79,7 @@ struct TriggerCounters {
   std::uint64_t late_pulses = 0;        // pulses made later than scheduled by more than half a period
   std::uint64_t disconnects = 0;
   std::uint64_t reconnects = 0;
+  std::uint64_t spurious_edges = 0;     // read-back edges that belonged to no pulse (GPIO; docs/trigger.md)
 };
 
 struct TriggerStatus {
