@@ -37,6 +37,12 @@ target_link_libraries(vm_can_test PRIVATE dartcatch_drivers GTest::gtest_main da
 add_test(NAME vm_can COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-vm-tests.sh --build ${CMAKE_BINARY_DIR} can)
 # Alone: the emulated VM takes a whole core, and its timings should not be squeezed further.
 set_tests_properties(vm_can PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)
+# The GPIO trigger source on gpio-sim chips (group gpio; its prepare step builds gpio-sim.ko).
+add_executable(vm_gpio_test vm/gpio/vm_gpio_test.cpp)
+target_include_directories(vm_gpio_test PRIVATE vm)
+target_link_libraries(vm_gpio_test PRIVATE dartcatch_drivers GTest::gtest_main dartcatch_warnings)
+add_test(NAME vm_gpio COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-vm-tests.sh --build ${CMAKE_BINARY_DIR} gpio)
+set_tests_properties(vm_gpio PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)
 
 # The command itself over GigE (network/fake_gige_run_test.cpp runs the built binary).
 target_compile_definitions(fake_gige_run_test PRIVATE DARTCATCH_BINARY="$<TARGET_FILE:dartcatch>")

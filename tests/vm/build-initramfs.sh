@@ -8,6 +8,7 @@
 #   binaries  the project's programs, relative to the build folder, copied stripped with theirs
 #   files     files from the source tree the tests read (copied under /dc/src/, same paths)
 #   run.sh    the group's test script, run by init
+#   (prepare, run on the host by run-vm-tests.sh before this, is not copied)
 # The archive is an uncompressed newc cpio: the kernel unpacks it faster than it could
 # decompress one under TCG emulation.
 set -eu
@@ -60,7 +61,7 @@ for group in "$@"; do
   cp "$g/run.sh" "$root/dc/groups/$group/run.sh"
   chmod +x "$root/dc/groups/$group/run.sh"
   for f in "$g"/*; do
-    case "${f##*/}" in run.sh|modules|tools|binaries|files) ;; *) cp "$f" "$root/dc/groups/$group/" ;; esac
+    case "${f##*/}" in run.sh|modules|tools|binaries|files|prepare) ;; *) cp "$f" "$root/dc/groups/$group/" ;; esac
   done
   if [ -f "$g/modules" ]; then
     grep -v '^#' "$g/modules" | while read -r m; do [ -z "$m" ] || add_module "$m"; done

@@ -42,6 +42,14 @@ fi
 
 t0="$(date +%s.%N)"
 kernel_dir="$("$here/fetch-kernel.sh" "$cache")"
+tk="$(date +%s.%N)"
+# A group's optional `prepare KERNEL_DIR CACHE` adds what Debian's kernel package lacks (the gpio
+# group builds gpio-sim.ko into KERNEL_DIR); it caches its work in CACHE.
+for group in "$@"; do
+  if [ -x "$here/groups/$group/prepare" ]; then
+    "$here/groups/$group/prepare" "$kernel_dir" "$cache" || { echo "run-vm-tests: FAILED: preparing group $group" >&2; exit 1; }
+  fi
+done
 t1="$(date +%s.%N)"
 name="$(echo "$*" | tr ' ' '-')"
 mkdir -p "$build/vm"
@@ -61,7 +69,7 @@ nice -n 19 timeout "$timeout_s" qemu-system-x86_64 -accel tcg -cpu "${DCVM_CPU:-
 t3="$(date +%s.%N)"
 tr -d '\r' < "$console" | grep -v '^\s*$' || true
 
-timing="$(awk -v a="$t0" -v b="$t1" -v c="$t2" -v d="$t3" 'BEGIN { printf "kernel %.1f s, initramfs %.1f s, VM %.1f s, total %.1f s", b - a, c - b, d - c, d - a }')"
+timing="$(awk -v a="$t0" -v k="$tk" -v b="$t1" -v c="$t2" -v d="$t3" 'BEGIN { printf "kernel %.1f s, prepare %.1f s, initramfs %.1f s, VM %.1f s, total %.1f s", k - a, b - k, c - b, d - c, d - a }')"
 echo "run-vm-tests: $timing"
 if [ "$status" -eq 124 ]; then
   echo "run-vm-tests: FAILED: the VM did not power off within $timeout_s s (console: $console)" >&2
