@@ -54,6 +54,7 @@ if ! (cd "$work" && apt-get download -q $pkgs >&2); then
   }
 fi
 
+t1="$(date +%s)"
 # Only three files out of the source tarball: tar stops reading once it has them (--occurrence),
 # which ends the pipe early (dpkg-deb then complains of a broken pipe: expected).
 mkdir -p "$work/src" "$work/root" "$work/mod"
@@ -65,6 +66,7 @@ for f in drivers/gpio/gpio-sim.c drivers/gpio/gpiolib.h kernel/irq/irq_sim.c; do
   [ -f "$work/src/$srcdir/$f" ] || { say "$f is not in linux-source-$series $version"; exit 1; }
 done
 for deb in "$work"/linux-headers-*.deb "$work"/linux-kbuild-*.deb; do dpkg-deb -x "$deb" "$work/root"; done
+t2="$(date +%s)"
 headers="$work/root/usr/src/linux-headers-$kver"
 # The headers' Makefile includes the -common tree by its absolute /usr/src path.
 sed -i "s|include /usr/src/|include $work/root/usr/src/|" "$headers/Makefile"
@@ -85,5 +87,6 @@ strip --strip-debug -o "$work/out/gpio-sim.ko" "$work/mod/gpio-sim.ko"
 rm -rf "$built"
 mv "$work/out" "$built"
 touch "$built/ready"
-say "built and cached in $built in $(($(date +%s) - t0)) s"
+t3="$(date +%s)"
+say "built and cached in $built in $((t3 - t0)) s (download $((t1 - t0)) s, unpacking $((t2 - t1)) s, build $((t3 - t2)) s)"
 install_module

@@ -75,6 +75,7 @@ void GpioTriggerSource::run(TriggerSettings settings) {
   std::uint64_t next = 0;
   std::int64_t last_fall = std::numeric_limits<std::int64_t>::min() / 2;
   std::int64_t last_commanded = 0;
+  std::int64_t last_host_ns = std::numeric_limits<std::int64_t>::min();
   bool stopped = false;
   for (;;) {
     const GpioPulseSchedule::Next n = schedule.next(next, now_ns(), last_fall);
@@ -97,14 +98,18 @@ void GpioTriggerSource::run(TriggerSettings settings) {
       matcher_->pulse(n.slot, before, *this);
     } else {
       // On time, the schedule's time is the trigger time, off by at most the wake and write
-      // delay (its sigma here); a late pulse is stamped with the write itself.
+      // delay (its sigma here). A late pulse is stamped with the write itself; so is one whose
+      // slot time would not come after the previous event's (it follows a late pulse), because
+      // event times must increase with the sequence.
       const std::int64_t due = schedule.rise_ns(n.slot);
+      const bool measured = late || due <= last_host_ns;
       TriggerEvent e;
       e.sequence = static_cast<std::int64_t>(n.slot);
-      e.host_ns = late ? before + (after - before) / 2 : due;
-      e.uncertainty_ns = late ? (after - before) / 2 : std::max<std::int64_t>(after - due, 0);
+      e.host_ns = measured ? before + (after - before) / 2 : due;
+      e.uncertainty_ns = measured ? (after - before) / 2 : std::max<std::int64_t>(after - due, 0);
       e.source = TriggerSourceKind::gpio;
       e.quality = TimestampQuality::scheduled;
+      last_host_ns = e.host_ns;
       push(e);
     }
     const bool full_width = wait_until(before + width);

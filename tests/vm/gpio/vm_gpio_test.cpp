@@ -279,22 +279,22 @@ TEST(VmGpio, OutputTogglesAtTheConfiguredRate) {
     }
     EXPECT_LT(events[i].sequence, 50);
   }
-  // No drift: on-time pulses sit on the 10 ms grid (rounding: 1 ns); a late pulse carries the
-  // time it was really made, more than half a period after its place on the grid. The first
-  // event on the grid is the one with the smallest offset from its own grid place.
+  // No drift: on-time pulses sit on the 10 ms grid (rounding: 1 ns). A late pulse carries the
+  // time it was really made, after its place on the grid; so may the pulse right after a late
+  // one (event times must increase). The grid's origin: the smallest offset of any event.
   std::int64_t origin = events.front().host_ns - events.front().sequence * 10'000'000;
   for (const auto& e : events) origin = std::min(origin, e.host_ns - e.sequence * 10'000'000);
-  std::size_t on_grid = 0, late = 0;
-  for (const auto& e : events) {
+  std::uint64_t on_grid = 0, off_grid = 0;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const dt::TriggerEvent& e = events[i];
     const std::int64_t off = e.host_ns - (origin + e.sequence * 10'000'000);
-    if (off > 5'000'000) {
-      ++late;
-    } else {
-      EXPECT_LE(off, 1) << "sequence " << e.sequence << " is " << off << " ns off the grid";
-      ++on_grid;
+    if (i > 0) {
+      EXPECT_GT(e.host_ns, events[i - 1].host_ns) << "sequence " << e.sequence;
     }
+    (off <= 1 ? on_grid : off_grid) += 1;
   }
-  EXPECT_EQ(late, st.counters.late_pulses);
+  EXPECT_GE(off_grid, st.counters.late_pulses);
+  EXPECT_LE(off_grid, 2 * st.counters.late_pulses);
   EXPECT_GT(on_grid, 0U);
   // The line really toggled: between a fifth of the pulses and all of them were seen rising
   // (a sample can miss a pulse, never see one that was not made), and it ends low.
