@@ -14,12 +14,12 @@ PACKAGES="
   can-utils iproute2
   libgpiod-dev gpiod make gcc-12 libelf1
 "
-# The last two lines are for the kernel VM tests (tests/vm, docs/kernel-vm-tests.md): QEMU boots
-# Debian's kernel (fetched at test time, not installed) with an initramfs of busybox, cpio and
-# the test binaries; can-utils (candump, cansend) and iproute2 (ip, tc) are copied into the VM.
-# libgpiod-dev: the GPIO trigger backend (drivers/src/trigger/gpio_*). gpiod (gpioinfo) is copied
-# into the VM; make, gcc-12 (the compiler of Debian's 6.1 kernel) and libelf1 (for the prebuilt
-# kbuild tools) build the gpio-sim module at test time (tests/vm/build-gpio-sim.sh).
+# The qemu and can-utils lines are for the kernel VM tests (tests/vm, docs/kernel-vm-tests.md):
+# QEMU boots Debian's kernel (fetched at test time, not installed) with an initramfs of busybox,
+# cpio and the test binaries; can-utils (candump, cansend) and iproute2 (ip, tc) are copied into
+# the VM. Last line: libgpiod-dev for the GPIO trigger source (drivers/src/trigger/gpio_*); gpiod
+# (gpioinfo) is copied into the VM; make, gcc-12 (the compiler of Debian's 6.1 kernel) and
+# libelf1 (for the prebuilt kbuild tools) build gpio-sim at test time (tests/vm/build-gpio-sim.sh).
 
 missing=""
 for p in $PACKAGES; do
