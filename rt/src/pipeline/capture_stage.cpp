@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dartcatch/rt/pipeline/own_frame_clock.hpp"
+#include "pipeline/camera_stream_counters.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -49,6 +50,14 @@ void LivePipeline::State::publish_frame(int camera_index, const camera::Captured
       ->ring();
 }
 
+namespace {
+
+std::uint64_t to_ns(const timespec& t) {
+  return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(t.tv_nsec);
+}
+
+}  // namespace
+
 void LivePipeline::State::capture_loop(int camera_index) {
   ThreadPlacement placement = config.capture;
   placement.name += std::to_string(camera_index);
@@ -74,6 +83,7 @@ void LivePipeline::State::capture_loop(int camera_index) {
         break;
       }
     }
+    detail::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
     // Absolute times: the refills keep their rate however long one took.
     next.tv_nsec += kRefillPeriodNs;
     if (next.tv_nsec >= 1'000'000'000) {
@@ -82,6 +92,8 @@ void LivePipeline::State::capture_loop(int camera_index) {
     }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  detail::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
 }
 
 }  // namespace dartcatch::rt
