@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "dartcatch/drivers/sim/sim_trigger_source.hpp"
+#include "dartcatch/drivers/trigger/gpio_trigger.hpp"
 #include "dartcatch/firmware_host/usb_trigger.hpp"
 
 namespace dartcatch::tools {
@@ -36,6 +37,15 @@ Result<std::unique_ptr<trigger::TriggerSource>> open_trigger_source(const Trigge
     sim::SceneConfig scene;
     return std::unique_ptr<trigger::TriggerSource>(std::make_unique<sim::SimTriggerSource>(scene));
   }
+  if (o.source == "gpio") {
+    if (o.chip.empty() || o.output_line.empty()) return fail("trigger gpio: --chip and --output-line are needed (dartcatch trigger list shows them)");
+    trigger::GpioTriggerConfig c;
+    c.chip = o.chip;
+    c.output_line = o.output_line;
+    c.input_line = o.input_line;
+    c.priority = o.priority;
+    return trigger::open_gpio_trigger(c);
+  }
   if (o.source == "usb") {
     auto config = usb_config(o);
     if (!config) return std::unexpected(config.error());
@@ -47,6 +57,22 @@ Result<std::unique_ptr<trigger::TriggerSource>> open_trigger_source(const Trigge
 Result<std::vector<std::string>> list_trigger_sources(const TriggerSourceOptions& o) {
   std::vector<std::string> lines;
   lines.push_back("sim    the simulated trigger line (always there; --source sim)");
+  auto chips = trigger::list_gpio_chips();
+  if (!chips) {
+    lines.push_back("gpio   " + chips.error().message);
+  } else if (chips->empty()) {
+    lines.push_back("gpio   no GPIO chip on this host");
+  } else {
+    for (const auto& chip : *chips) {
+      lines.push_back("gpio   " + chip.path + " " + chip.name + " [" + chip.label + "], " + std::to_string(chip.lines.size()) +
+                      " lines (--source gpio --chip " + chip.name + " --output-line N|NAME)");
+      for (const auto& line : chip.lines) {
+        lines.push_back("         line " + std::to_string(line.offset) + (line.name.empty() ? "" : " '" + line.name + "'") +
+                        (line.output ? " output" : " input") +
+                        (line.used ? " in use by '" + line.consumer + "'" : ""));
+      }
+    }
+  }
   auto config = usb_config(o);
   if (!config) return std::unexpected(config.error());
   firmware_host::UsbTriggerConfig any_serial = *config;
@@ -67,6 +93,9 @@ Result<std::vector<std::string>> list_trigger_sources(const TriggerSourceOptions
   return lines;
 }
 
-std::vector<std::string> take_trigger_warnings(trigger::TriggerSource&) { return {}; }
+std::vector<std::string> take_trigger_warnings(trigger::TriggerSource& source) {
+  if (auto* gpio = dynamic_cast<trigger::GpioTrigger*>(&source)) return gpio->take_warnings();
+  return {};
+}
 
 }  // namespace dartcatch::tools
