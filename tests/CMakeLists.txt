@@ -43,3 +43,5 @@ target_compile_definitions(fake_gige_run_test PRIVATE DARTCATCH_BINARY="$<TARGET
 add_dependencies(fake_gige_run_test dartcatch)
 target_compile_definitions(trigger_command_test PRIVATE DARTCATCH_BINARY="$<TARGET_FILE:dartcatch>")
 add_dependencies(trigger_command_test dartcatch)
+target_compile_definitions(latency_profiler_test PRIVATE DARTCATCH_BINARY="$<TARGET_FILE:dartcatch>")
+add_dependencies(latency_profiler_test dartcatch)

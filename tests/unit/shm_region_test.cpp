@@ -81,7 +81,8 @@ TEST(ShmRegion, AttachWithOtherLayoutVersionNamesTheField) {
   region->header().layout_version = layout_version + 1;
   auto attached = Region::attach(name);
   ASSERT_FALSE(attached.has_value());
-  EXPECT_NE(attached.error().message.find("layout_version: segment has 3, this process expects 2"), std::string::npos)
+  EXPECT_NE(attached.error().message.find("layout_version: segment has " + std::to_string(layout_version + 1) +
+                                           ", this process expects " + std::to_string(layout_version)), std::string::npos)
       << attached.error().message;
   EXPECT_NE(attached.error().message.find(name), std::string::npos);
 }

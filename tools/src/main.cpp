@@ -18,6 +18,7 @@ constexpr const char* kUsage =
     "  record     record the configured cameras and their triggers into a recording\n"
     "  robot-sim  the robot on the CAN bus, simulated (for `run` with setpoints: can)\n"
     "  trigger    list, run and monitor the trigger sources (simulated, GPIO, USB controller)\n"
+    "  latency    the latency profiler: per-stage latency of a running appliance, live; reports\n"
     "  demo       simulate a friendly and a wobbly scene, replay, evaluate, draw the hit estimates\n"
     "  sim        render a simulated stereo dart cell into a recording\n"
     "  replay     run the detector and tracker over a recording, write hit predictions\n"
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   if (command == "record") return run_record(rest);
   if (command == "robot-sim") return run_robot_sim(rest);
   if (command == "trigger") return run_trigger(rest);
+  if (command == "latency") return run_latency(rest);
   if (command == "demo") return run_demo(rest);
   if (command == "sim") return run_sim(rest);
   if (command == "replay") return run_replay(rest);

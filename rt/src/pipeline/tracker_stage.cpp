@@ -172,12 +172,18 @@ void LivePipeline::State::tracker_loop() {
       stamps.t_ns[static_cast<int>(shm::Stage::detection_done)] = static_cast<std::uint64_t>(last_detection);
       stamps.t_ns[static_cast<int>(shm::Stage::tracker_done)] = static_cast<std::uint64_t>(tracker_done);
       stamps.t_ns[static_cast<int>(shm::Stage::setpoint_sent)] = static_cast<std::uint64_t>(setpoint_ns);
+      bool exposure_set = false;
       for (std::size_t c = 0; c < cameras_n; ++c) {
-        if (trigger->present[c]) {
+        if (!trigger->present[c]) continue;
+        stamps.cameras_present |= 1u << c;
+        if (!trigger->frames[c].usable) stamps.flags |= shm::stage_flag_unusable;
+        if (!exposure_set) {
           stamps.t_ns[static_cast<int>(shm::Stage::exposure)] = static_cast<std::uint64_t>(trigger->frames[c].times.exposure_start_ns);
-          break;
+          exposure_set = true;
         }
       }
+      if (all_windowed) stamps.flags |= shm::stage_flag_windowed;
+      if (setpoint_ns != 0) stamps.flags |= shm::stage_flag_setpoint;
       publishers[0].telemetry().write(stamps);
 
       shm::LatestState latest;

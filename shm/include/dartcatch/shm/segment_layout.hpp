@@ -12,7 +12,7 @@
 namespace dartcatch::shm {
 
 inline constexpr std::uint64_t segment_magic = 0x4443534d46524d31ull;  // "DCSMFRM1"
-inline constexpr std::uint32_t layout_version = 2;  // 2: CameraStreamCounters in the header
+inline constexpr std::uint32_t layout_version = 3;  // 2: CameraStreamCounters in the header; 3: StageTimestamps cameras/flags
 inline constexpr std::uint32_t max_readers_limit = 31;  // bit 31 of a slot's holders = producer
 
 struct SegmentConfig {

@@ -17,5 +17,6 @@ int run_cameras(Args args);
 int run_record(Args args);
 int run_robot_sim(Args args);
 int run_trigger(Args args);
+int run_latency(Args args);
 
 }  // namespace dartcatch::tools

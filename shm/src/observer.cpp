@@ -1,0 +1,95 @@
+#include "dartcatch/shm/observer.hpp"
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <new>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace dartcatch::shm {
+namespace {
+
+std::unexpected<ObserveError> refuse(ObserveFailure kind, const std::string& name, const std::string& what) {
+  return std::unexpected(ObserveError{kind, "shm segment '" + name + "': " + what});
+}
+
+}  // namespace
+
+std::expected<Observer, ObserveError> Observer::observe(const std::string& name) {
+  const int fd = shm_open(name.c_str(), O_RDONLY, 0);
+  if (fd < 0) {
+    const int e = errno;
+    return refuse(e == ENOENT ? ObserveFailure::not_found : ObserveFailure::system, name,
+                  std::string("shm_open failed: ") + std::strerror(e));
+  }
+  struct stat st {};
+  if (fstat(fd, &st) != 0) {
+    const int e = errno;
+    close(fd);
+    return refuse(ObserveFailure::system, name, std::string("fstat failed: ") + std::strerror(e));
+  }
+  const auto bytes = static_cast<std::size_t>(st.st_size);
+  if (bytes < sizeof(SegmentHeader)) {
+    close(fd);
+    return refuse(ObserveFailure::incompatible, name,
+                  "only " + std::to_string(bytes) + " bytes, smaller than a segment header");
+  }
+  // The header first, alone: its magic and version say whether the rest may be read at all.
+  void* head = mmap(nullptr, sizeof(SegmentHeader), PROT_READ, MAP_SHARED, fd, 0);
+  if (head == MAP_FAILED) {
+    const int e = errno;
+    close(fd);
+    return refuse(ObserveFailure::system, name, std::string("mmap failed: ") + std::strerror(e));
+  }
+  const auto* h = static_cast<const SegmentHeader*>(head);
+  const auto ok = check_compatible(*h, bytes, nullptr);
+  const std::uint64_t wanted = ok ? h->layout.payloads : 0;
+  const bool live = ok && h->state.load(std::memory_order_acquire) == SegmentState::live;
+  munmap(head, sizeof(SegmentHeader));
+  if (!ok) {
+    close(fd);
+    return refuse(ObserveFailure::incompatible, name, ok.error().message);
+  }
+  if (!live) {
+    close(fd);
+    return refuse(ObserveFailure::not_live, name, "not live (being created or retired by its producer)");
+  }
+  // Everything up to the payloads: header, tables, latest state, telemetry. Pixels are not needed.
+  void* p = mmap(nullptr, wanted, PROT_READ, MAP_SHARED, fd, 0);
+  const int e = errno;
+  close(fd);
+  if (p == MAP_FAILED) return refuse(ObserveFailure::system, name, std::string("mmap failed: ") + std::strerror(e));
+  Observer o;
+  o.base_ = static_cast<const std::byte*>(p);
+  o.size_ = wanted;
+  o.name_ = name;
+  return o;
+}
+
+Observer::Observer(Observer&& other) noexcept : base_(other.base_), size_(other.size_), name_(std::move(other.name_)) {
+  other.base_ = nullptr;
+}
+
+Observer& Observer::operator=(Observer&& other) noexcept {
+  if (this != &other) {
+    this->~Observer();
+    ::new (this) Observer(std::move(other));
+  }
+  return *this;
+}
+
+Observer::~Observer() {
+  if (base_ != nullptr) munmap(const_cast<std::byte*>(base_), size_);
+  base_ = nullptr;
+}
+
+bool Observer::producer_alive() const noexcept {
+  if (header().state.load(std::memory_order_acquire) != SegmentState::live) return false;
+  const std::int32_t pid = header().producer_pid;
+  return pid > 0 && (kill(pid, 0) == 0 || errno == EPERM);
+}
+
+}  // namespace dartcatch::shm

@@ -1,0 +1,35 @@
+#pragma once
+// The running appliance as `dartcatch latency` sees it: every camera's shm segment
+// (<prefix>-cam<N>) observed read-only, the tracker's telemetry ring in camera 0's segment.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dartcatch/shm/observer.hpp"
+#include "dartcatch/tools/latency_output.hpp"
+
+namespace dartcatch::tools {
+
+enum class FindFailure { no_appliance, incompatible, other };
+
+struct FindError {
+  FindFailure kind;
+  std::string message;
+};
+
+class ApplianceObserver {
+ public:
+  // Observes <prefix>-cam0 and every further camera segment that exists.
+  static std::expected<ApplianceObserver, FindError> find(const std::string& prefix);
+
+  const shm::TelemetryRing& telemetry() const { return segments_.front().telemetry(); }
+  std::int32_t pid() const { return segments_.front().producer_pid(); }
+  int cameras() const { return static_cast<int>(segments_.size()); }
+  bool alive() const { return segments_.front().producer_alive(); }
+  std::vector<CameraHealth> health() const;
+
+ private:
+  std::vector<shm::Observer> segments_;
+};
+
+}  // namespace dartcatch::tools
