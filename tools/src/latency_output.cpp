@@ -25,7 +25,9 @@ std::string percentiles_json(const Percentiles& p) {
   return text;
 }
 
-std::string json_string(const std::string& s) {
+}  // namespace
+
+std::string json_quote(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -39,6 +41,8 @@ std::string json_string(const std::string& s) {
   }
   return out + "\"";
 }
+
+namespace {
 
 std::string histogram_text(const LatencySnapshot& s) {
   std::uint64_t most = 0;
@@ -122,7 +126,7 @@ std::string format_latency_json(const LatencyView& v) {
   std::snprintf(line, sizeof line,
                 "  \"source\": %s,\n  \"appliance_pid\": %d,\n  \"elapsed_s\": %.3f,\n  \"stopped\": %s,\n  \"window_s\": %.3f,\n"
                 "  \"budget_us\": %.3f,\n  \"budget_stage\": \"%s\",\n",
-                json_string(v.source).c_str(), v.pid, v.elapsed_s, v.stopped ? "true" : "false", v.window_s, v.budget_us,
+                json_quote(v.source).c_str(), v.pid, v.elapsed_s, v.stopped ? "true" : "false", v.window_s, v.budget_us,
                 latency_stages()[kBudgetStage].key);
   out += line;
   std::snprintf(line, sizeof line,
@@ -139,7 +143,7 @@ std::string format_latency_json(const LatencyView& v) {
                   "%s\n    {\"segment\": %s, \"frames\": %" PRIu64 ", \"incomplete\": %" PRIu64 ", \"underruns\": %" PRIu64
                   ", \"sensor_drops\": %" PRIu64 ", \"published\": %" PRIu64 ", \"pool_exhausted_drops\": %" PRIu64
                   ", \"ring_full_drops\": %" PRIu64 "}",
-                  i == 0 ? "" : ",", json_string(k.segment).c_str(), k.frames, k.incomplete, k.underruns, k.sensor_drops,
+                  i == 0 ? "" : ",", json_quote(k.segment).c_str(), k.frames, k.incomplete, k.underruns, k.sensor_drops,
                   k.published, k.pool_exhausted_drops, k.ring_full_drops);
     out += line;
   }

@@ -24,13 +24,25 @@ double log_fraction(double us) {
   return std::clamp(std::log10(std::max(us, kMinUs) / kMinUs) / std::log10(kMaxUs / kMinUs), 0.0, 1.0);
 }
 
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
 const char* const kColours[kLatencyStageCount] = {"#7f7f7f", "#8c564b", "#1f77b4", "#2ca02c", "#9467bd", "#d62728", "#ff7f0e"};
 
 void over_time_panel(std::string& out, const std::vector<shm::StageTimestamps>& rows, const LatencyView& view, int x0, int y0,
                      int w, int h) {
   append(out, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fcfcfa\" stroke=\"#999\"/>\n", x0, y0, w, h);
-  append(out, "<text x=\"%d\" y=\"%d\" font-size=\"13\">latency over time (log scale): frame complete -> setpoint sent (red), "
-              "trigger -> setpoint sent (orange), detection (blue); dashed: budget %.0f us</text>\n",
+  append(out, "<text x=\"%d\" y=\"%d\" font-size=\"13\">latency over time (log scale): frame complete -&gt; setpoint sent (red), "
+              "trigger -&gt; setpoint sent (orange), detection (blue); dashed: budget %.0f us</text>\n",
          x0, y0 - 6, view.budget_us);
   const std::int64_t t0 = rows.empty() ? 0 : static_cast<std::int64_t>(rows.front().t_ns[0]);
   const std::int64_t t1 = rows.empty() ? 1 : std::max<std::int64_t>(static_cast<std::int64_t>(rows.back().t_ns[0]), t0 + 1);
@@ -71,7 +83,7 @@ void histogram_panel(std::string& out, const std::vector<shm::StageTimestamps>& 
   }
   const std::uint64_t most = std::max<std::uint64_t>(1, *std::max_element(bins.begin(), bins.end()));
   append(out, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fcfcfa\" stroke=\"#999\"/>\n", x0, y0, w, h);
-  append(out, "<text x=\"%d\" y=\"%d\" font-size=\"12\">%s</text>\n", x0, y0 - 20, latency_stages()[k].label);
+  append(out, "<text x=\"%d\" y=\"%d\" font-size=\"12\">%s</text>\n", x0, y0 - 20, xml_escape(latency_stages()[k].label).c_str());
   append(out, "<text x=\"%d\" y=\"%d\" font-size=\"10\">n %" PRIu64 ", p50 %.1f, p99 %.1f, p99.9 %.1f, max %.1f us</text>\n", x0,
          y0 - 6, p.count, p.p50_us, p.p99_us, p.p999_us, p.max_us);
   const double bw = static_cast<double>(w) / kBins;
@@ -101,7 +113,7 @@ std::string latency_report_svg(const std::vector<shm::StageTimestamps>& rows, co
   const LatencyCounts& c = view.snapshot.counts;
   append(out, "<text x=\"20\" y=\"24\" font-size=\"16\">dartcatch latency: %s, %" PRIu64 " triggers, %" PRIu64 " setpoints, %" PRIu64
               " partial, %" PRIu64 " telemetry records lost, %" PRIu64 " deadline misses (&gt; %.0f us)</text>\n",
-         view.source.c_str(), c.triggers, c.setpoints, c.triggers_partial, c.telemetry_lost, c.deadline_misses, view.budget_us);
+         xml_escape(view.source).c_str(), c.triggers, c.setpoints, c.triggers_partial, c.telemetry_lost, c.deadline_misses, view.budget_us);
   over_time_panel(out, rows, view, 70, 60, kWidth - 100, 300);
   for (std::size_t k = 0; k < kLatencyStageCount; ++k) {
     const int col = static_cast<int>(k) % kColumns, row = static_cast<int>(k) / kColumns;
@@ -131,8 +143,8 @@ std::string latency_trace_json(const std::vector<shm::StageTimestamps>& rows, co
   const int pid = view.pid > 0 ? view.pid : 1;
   const std::uint64_t t0 = rows.empty() ? 0 : rows.front().t_ns[0];
   std::string out = "{\"displayTimeUnit\": \"ns\", \"otherData\": {\"source\": \"dartcatch latency\"}, \"traceEvents\": [\n";
-  append(out, "{\"ph\": \"M\", \"name\": \"process_name\", \"pid\": %d, \"tid\": 0, \"ts\": 0, \"args\": {\"name\": \"dartcatch appliance (%s)\"}}",
-         pid, view.source.c_str());
+  append(out, "{\"ph\": \"M\", \"name\": \"process_name\", \"pid\": %d, \"tid\": 0, \"ts\": 0, \"args\": {\"name\": %s}}",
+         pid, json_quote("dartcatch appliance (" + view.source + ")").c_str());
   for (const TraceTrack& t : kTracks) {
     append(out, ",\n{\"ph\": \"M\", \"name\": \"thread_name\", \"pid\": %d, \"tid\": %d, \"ts\": 0, \"args\": {\"name\": \"%s\"}}", pid, t.tid, t.name);
     append(out, ",\n{\"ph\": \"M\", \"name\": \"thread_sort_index\", \"pid\": %d, \"tid\": %d, \"ts\": 0, \"args\": {\"sort_index\": %d}}", pid, t.tid,

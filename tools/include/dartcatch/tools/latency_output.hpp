@@ -33,6 +33,8 @@ struct LatencyView {
 std::string format_latency_terminal(const LatencyView& v);
 std::string format_latency_line(const LatencyView& v);  // one line, for a log rather than a terminal
 std::string format_latency_json(const LatencyView& v);
+// A JSON string literal of `s` (quoted, escaped).
+std::string json_quote(const std::string& s);
 // Writes through a temporary file and a rename, so a script never reads half a file.
 Result<void> write_text_atomically(const std::filesystem::path& file, const std::string& text);
 
