@@ -29,6 +29,7 @@ sim:
   trigger_jitter_ns: 20000        # sigma of the trigger time jitter
   exposure_ns: 1000000
   link_bits_per_s: 1e9            # camera link bandwidth: sets when a frame is complete
+  trigger_log: ""                 # replay this trigger log's times instead of the trigger clock
   sensor_thread:                  # each simulated camera's "hardware": it also publishes frames
     priority: 85                  # above capture (80): nothing on the host delays a frame
     cpus: []

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 
+#include "dartcatch/drivers/trigger/trigger_log.hpp"
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
 
@@ -40,7 +41,13 @@ Result<std::unique_ptr<LiveCell>> make_live_cell(const RunConfig& config, std::i
     if (!cell) return std::unexpected(cell.error());
     return std::unique_ptr<LiveCell>(std::move(*cell));
   }
-  return std::unique_ptr<LiveCell>(std::make_unique<LiveSimCell>(config, start_margin_ns));
+  std::vector<trigger::TriggerEvent> replay;
+  if (!config.sim.trigger_log.empty()) {
+    auto log = trigger::read_trigger_log(config.sim.trigger_log);
+    if (!log) return fail("sim.trigger_log: " + log.error().message);
+    replay = std::move(*log);
+  }
+  return std::unique_ptr<LiveCell>(std::make_unique<LiveSimCell>(config, start_margin_ns, std::move(replay)));
 }
 
 std::vector<sim::Throw> live_cell_throws(const RunConfig& config) {
@@ -54,7 +61,7 @@ std::vector<sim::Throw> live_cell_throws(const RunConfig& config) {
   return throws;
 }
 
-LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
+LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns, std::vector<trigger::TriggerEvent> replay_log)
     : scene_(config.sim.scene), epoch_ns_(0) {
   scene_.throws = throws_for_run(config);
   rig_ = sim::default_rig(scene_);
@@ -62,8 +69,21 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
   renderer_ = std::make_unique<sim::Renderer>(scene_, geometry_, rig_, throws_);
   epoch_ns_ = rt::monotonic_ns() + start_margin_ns;
   clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);
-  trigger_source_ = std::make_unique<sim::SimTriggerSource>(*clock_);
-  trigger_log_ = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, clock_->period_ns());
+  clock_timeline_ = std::make_unique<sim::ClockTimeline>(*clock_);
+  std::int64_t last_sequence = config.duration_s > 0.0 ? static_cast<std::int64_t>(config.duration_s * scene_.fps) - 1 : -1;
+  if (!replay_log.empty()) {
+    // The log's first pulse at scene time 0; the run ends with the log (or duration_s).
+    replay_timeline_ = std::make_unique<trigger::ReplayTimeline>(std::move(replay_log), epoch_ns_);
+    last_sequence = replay_timeline_->last_sequence();
+    if (config.duration_s > 0.0) {
+      const std::int64_t end = epoch_ns_ + static_cast<std::int64_t>(config.duration_s * 1e9);
+      last_sequence = std::min(last_sequence, replay_timeline_->sequence_at_or_before(end));
+    }
+    trigger_source_ = std::make_unique<trigger::ReplayTriggerSource>(*replay_timeline_, config.sim.trigger_log);
+  } else {
+    trigger_source_ = std::make_unique<sim::SimTriggerSource>(*clock_);
+  }
+  trigger_log_ = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, timeline().period_ns());
   for (int c = 0; c < static_cast<int>(rig_.size()); ++c) {
     sim::SimCameraConfig cam;
     cam.camera = c;
@@ -75,8 +95,8 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
     rt::ThreadPlacement sensor = config.sim.sensor_thread;
     sensor.name += std::to_string(c);
     cam.on_sensor_thread_start = [this, sensor] { note_warnings(rt::place_this_thread(sensor)); };
-    if (config.duration_s > 0.0) cam.last_sequence = static_cast<std::int64_t>(config.duration_s * scene_.fps) - 1;
-    cameras_.push_back(std::make_unique<sim::SimulatedCamera>(*renderer_, throws_, *clock_, scene_, cam));
+    cam.last_sequence = last_sequence;
+    cameras_.push_back(std::make_unique<sim::SimulatedCamera>(*renderer_, throws_, timeline(), epoch_ns_, scene_, cam));
   }
   sim::SimRobotThreadConfig robot_thread;
   const rt::ThreadPlacement placement = config.robot_thread;
@@ -119,12 +139,16 @@ std::uint64_t LiveSimCell::camera_frames_finished() const {
 
 trigger::TriggerSettings LiveSimCell::trigger_settings() const {
   trigger::TriggerSettings t;
-  t.rate_hz = 1e9 / static_cast<double>(clock_->period_ns());
-  t.pulse_width_ns = std::min<std::int64_t>(100'000, clock_->period_ns() / 2);
+  t.rate_hz = 1e9 / static_cast<double>(timeline().period_ns());
+  t.pulse_width_ns = std::min<std::int64_t>(100'000, timeline().period_ns() / 2);
   return t;
 }
 
 std::string LiveSimCell::description() const {
+  if (replay_timeline_) {
+    return "simulated stereo cell: " + std::to_string(cameras_.size()) + " cameras on the replayed trigger log " + trigger_source_->name() +
+           " (" + std::to_string(replay_timeline_->event_count()) + " events)";
+  }
   return "simulated stereo cell: " + std::to_string(cameras_.size()) + " cameras at " +
          std::to_string(static_cast<int>(scene_.fps)) + " fps";
 }

@@ -17,7 +17,9 @@
 #include "dartcatch/drivers/sim/sim_trigger_source.hpp"
 #include "dartcatch/drivers/trigger/trigger_event_log.hpp"
 #include "dartcatch/drivers/trigger/trigger_source.hpp"
+#include "dartcatch/drivers/sim/clock_timeline.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
+#include "dartcatch/drivers/trigger/replay_trigger_source.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
 #include "dartcatch/tools/can_robot_sim.hpp"  // live_cell_throws
 #include "dartcatch/tools/run_config.hpp"
@@ -74,7 +76,9 @@ class LiveSimCell final : public LiveCell {
   // slow part (painting the backgrounds), so the cameras never start behind their triggers.
   // With duration_s > 0 the cameras stop after the last trigger of that duration, and the
   // scene holds the throws that land within it.
-  LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns);
+  // With `replay_log` (sim.trigger_log, read) the cameras expose at the log's times and the
+  // trigger source replays its events.
+  LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns, std::vector<trigger::TriggerEvent> replay_log = {});
 
   std::vector<camera::Camera*> cameras() override;
   std::size_t camera_count() const override { return cameras_.size(); }
@@ -94,7 +98,7 @@ class LiveSimCell final : public LiveCell {
   std::vector<std::string> take_warnings() override;
   std::string description() const override;
   std::vector<CameraCalibration> calibrations() const override { return rig_; }
-  std::int64_t trigger_ns(std::int64_t seq) const override { return clock_->trigger_ns(seq); }
+  std::int64_t trigger_ns(std::int64_t seq) const override { return timeline().trigger_ns(seq); }
   std::int64_t exposure_ns() const override { return scene_.exposure_ns; }
   trigger::TriggerSource* trigger_source() override { return trigger_source_.get(); }
   trigger::TriggerEventLog* trigger_log() override { return trigger_log_.get(); }
@@ -109,7 +113,12 @@ class LiveSimCell final : public LiveCell {
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::TriggerClock> clock_;
   std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;
-  std::unique_ptr<sim::SimTriggerSource> trigger_source_;  // the clock's pulses as events
+  std::unique_ptr<sim::ClockTimeline> clock_timeline_;
+  std::unique_ptr<trigger::ReplayTimeline> replay_timeline_;  // sim.trigger_log: replaces the clock
+  std::unique_ptr<trigger::TriggerSource> trigger_source_;  // the clock's pulses (or the log's) as events
+  const camera::TriggerTimeline& timeline() const {
+    return replay_timeline_ ? static_cast<const camera::TriggerTimeline&>(*replay_timeline_) : *clock_timeline_;
+  }
   std::unique_ptr<trigger::TriggerEventLog> trigger_log_;
   setpoint::InProcessSink sink_;
   std::unique_ptr<sim::SimRobotThread> robot_;

@@ -1,3 +1,4 @@
+#include "dartcatch/drivers/trigger/trigger_log.hpp"
 #include "run_config_keys.hpp"
 
 #include <algorithm>
@@ -484,6 +485,11 @@ void build_specs() {
   real("sim.trigger_jitter_ns", FIELD(sim.scene.trigger_jitter_ns), closed(0.0, 1e6));
   integer("sim.exposure_ns", FIELD(sim.scene.exposure_ns), 1, 100'000'000);
   real("sim.link_bits_per_s", FIELD(sim.link_bits_per_s), positive(1e12));
+  text("sim.trigger_log", FIELD(sim.trigger_log), [](const std::string& v) -> Message {
+    if (v.empty()) return {};
+    if (auto log = trigger::read_trigger_log(v); !log) return "sim.trigger_log: " + log.error().message;
+    return {};
+  });
   thread("sim.sensor_thread", FIELD(sim.sensor_thread));
 
   text("aravis.camera0", FIELD(aravis.camera0), [](const std::string& v) { return aravis_id_problem("aravis.camera0", v); });

@@ -114,9 +114,9 @@ FrameFate frame_fate(const SceneConfig& scene, const SimCameraConfig& config, st
 }  // namespace
 
 struct SimulatedCamera::State {
-  State(const Renderer& r, const std::vector<Throw>& t, const TriggerClock& c, const SceneConfig& s,
+  State(const Renderer& r, const std::vector<Throw>& t, const camera::TriggerTimeline& tl, std::int64_t epoch, const SceneConfig& s,
         const SimCameraConfig& cfg)
-      : renderer(r), throws(t), clock(c), scene(s), config(cfg),
+      : renderer(r), throws(t), timeline(tl), epoch_ns(epoch), scene(s), config(cfg),
         buffers(std::max<std::uint32_t>(cfg.queue_capacity, 1)),
         delivered(std::max<std::uint32_t>(cfg.queue_capacity, 1)),
         returned(2 * static_cast<std::size_t>(std::max<std::uint32_t>(cfg.queue_capacity, 1))) {
@@ -131,7 +131,8 @@ struct SimulatedCamera::State {
 
   const Renderer& renderer;
   const std::vector<Throw>& throws;
-  const TriggerClock& clock;
+  const camera::TriggerTimeline& timeline;  // when each trigger fires
+  const std::int64_t epoch_ns;               // host time of scene time 0
   const SceneConfig scene;
   const SimCameraConfig config;
   camera::CameraInfo info;
@@ -241,7 +242,7 @@ void SimulatedCamera::State::expose(std::int64_t seq, std::int64_t trigger_ns, s
   }
 
   const Window w{window.x, window.y, window.width, window.height};
-  renderer.render_into(buffer->data, window.width, config.camera, seq, clock.scene_ns(exposure_start),
+  renderer.render_into(buffer->data, window.width, config.camera, seq, exposure_start - epoch_ns,
                        scene.exposure_ns, w, throws);
   CapturedFrame frame;
   frame.buffer_id = buffer->id;
@@ -269,7 +270,7 @@ void SimulatedCamera::State::expose(std::int64_t seq, std::int64_t trigger_ns, s
 void SimulatedCamera::State::run() {
   bool stopped = false;
   for (std::int64_t seq = config.first_sequence; config.last_sequence < 0 || seq <= config.last_sequence; ++seq) {
-    const std::int64_t trigger = clock.trigger_ns(seq);
+    const std::int64_t trigger = timeline.trigger_ns(seq);
     const std::int64_t exposure_start = exposure_start_ns(scene, config.camera, TriggerEvent{seq, trigger});
     if (!sleep_until(exposure_start)) {
       stopped = true;
@@ -309,9 +310,15 @@ void SimulatedCamera::State::finish() {
 }
 
 SimulatedCamera::SimulatedCamera(const Renderer& renderer, const std::vector<Throw>& throws,
+                                 const camera::TriggerTimeline& triggers, std::int64_t epoch_ns, const SceneConfig& scene,
+                                 const SimCameraConfig& config)
+    : state_(std::make_unique<State>(renderer, throws, triggers, epoch_ns, scene, config)) {}
+
+SimulatedCamera::SimulatedCamera(const Renderer& renderer, const std::vector<Throw>& throws,
                                  const TriggerClock& clock, const SceneConfig& scene,
                                  const SimCameraConfig& config)
-    : state_(std::make_unique<State>(renderer, throws, clock, scene, config)) {}
+    : own_timeline_(std::make_unique<ClockTimeline>(clock)),
+      state_(std::make_unique<State>(renderer, throws, *own_timeline_, clock.epoch_ns(), scene, config)) {}
 
 SimulatedCamera::~SimulatedCamera() { stop(); }
 

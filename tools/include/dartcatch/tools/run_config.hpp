@@ -20,6 +20,9 @@ struct SimCellConfig {
   double late_probability = 0.0;  // per frame: delivered late (tests the pairing wait)
   std::int64_t late_ns = 20'000'000;
   double link_bits_per_s = 1e9;
+  // A recorded trigger log (docs/trigger.md "Trigger log") to replay instead of the simulated
+  // trigger clock: the cameras expose at its times, its events are the trigger source's.
+  std::string trigger_log;
   // The simulated cameras' sensor threads stand in for camera hardware, and the frame handler
   // publishes from them: above the capture threads, so no pipeline thread delays a frame.
   rt::ThreadPlacement sensor_thread{"dc-sensor", 85, {}};

@@ -1,6 +1,6 @@
 #pragma once
 // A simulated camera with real-time behaviour: a "sensor" thread of its own (standing in for the
-// camera's hardware) waits for each trigger of a TriggerClock with absolute-time sleeps,
+// camera's hardware) waits for each trigger of a trigger timeline with absolute-time sleeps,
 // exposes, renders the scene's current window straight into the next queued buffer (partial
 // readout: only the window's pixels are produced), and delivers it when the transfer over the
 // simulated link would have finished. Fault injection: dropped, incomplete and late frames.
@@ -13,6 +13,8 @@
 #include "dartcatch/drivers/camera/camera.hpp"
 #include "dartcatch/drivers/sim/renderer.hpp"
 #include "dartcatch/drivers/sim/scene.hpp"
+#include "dartcatch/drivers/camera/trigger_timeline.hpp"
+#include "dartcatch/drivers/sim/clock_timeline.hpp"
 #include "dartcatch/drivers/sim/trigger_clock.hpp"
 
 namespace dartcatch::sim {
@@ -35,8 +37,13 @@ struct SimCameraConfig {
 
 class SimulatedCamera final : public camera::Camera {
  public:
-  // `renderer`, `throws` and `clock` must outlive the camera; several cameras may share them
-  // (rendering is const and thread-safe).
+  // Exposes on the triggers of `triggers` (the simulated line's TriggerClock, or a replayed
+  // trigger log: trigger::ReplayTimeline); scene time 0 is host time `epoch_ns`. `renderer`,
+  // `throws` and `triggers` must outlive the camera; several cameras may share them (rendering
+  // is const and thread-safe).
+  SimulatedCamera(const Renderer& renderer, const std::vector<Throw>& throws, const camera::TriggerTimeline& triggers,
+                  std::int64_t epoch_ns, const SceneConfig& scene, const SimCameraConfig& config);
+  // On the pulses of the cell's trigger clock (which must outlive the camera).
   SimulatedCamera(const Renderer& renderer, const std::vector<Throw>& throws, const TriggerClock& clock,
                   const SceneConfig& scene, const SimCameraConfig& config);
   ~SimulatedCamera() override;
@@ -57,6 +64,7 @@ class SimulatedCamera final : public camera::Camera {
 
  private:
   struct State;  // queues, counters, the sensor thread (sim_camera.cpp)
+  std::unique_ptr<ClockTimeline> own_timeline_;  // the clock as a timeline, for the second constructor
   std::unique_ptr<State> state_;
 };
 
