@@ -2,12 +2,13 @@
 #   unit/  pure logic, no files beyond a temp dir     sim/  runs the scene simulator
 #   live/  runs the live pipeline in real time: alone (RUN_SERIAL), so other tests do not
 #          compete for the two cores and turn its deadlines into drops
+#   hil/  the live pipeline driven by recorded trigger logs (replayed timing); real time: RUN_SERIAL
 #   network/  real GigE Vision over loopback: Aravis's camera simulator in a private network
 #          namespace each test process makes for itself; real time too, so also RUN_SERIAL
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-foreach(label unit sim live network)
+foreach(label unit sim live hil network)
   file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${label}/*_test.cpp)
   foreach(src ${TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
@@ -17,7 +18,7 @@ foreach(label unit sim live network)
     # support/allocation_counter.hpp replaces operator new and delete together (malloc/free);
     # GCC cannot see that once it inlines them and reports a mismatch (seen at -O1 in asan).
     target_compile_options(${name} PRIVATE -Wno-mismatched-new-delete)
-    if(label STREQUAL "live" OR label STREQUAL "network")
+    if(label STREQUAL "live" OR label STREQUAL "hil" OR label STREQUAL "network")
       gtest_discover_tests(${name} PROPERTIES LABELS ${label} RUN_SERIAL TRUE TIMEOUT 300 DISCOVERY_TIMEOUT 60)
     else()
       gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)

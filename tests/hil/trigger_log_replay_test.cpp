@@ -1,0 +1,88 @@
+// Hardware-in-the-loop with recorded trigger timestamps (docs/trigger.md "Trigger log"): the
+// live pipeline on the simulated cell, its cameras exposing at a shipped log's exact times and
+// its trigger source replaying the log's events (sim.trigger_log). What must hold whatever the
+// machine's speed: every pulse of the log exposed by every camera and each frame processed or
+// counted where it was lost; every processed trigger paired with the log's event for it at the
+// same time, the pulses whose events the log lacks counted as triggers without an event, none
+// mismatched. The latency percentiles are printed, not asserted.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "dartcatch/drivers/trigger/trigger_log.hpp"
+#include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
+#include "dartcatch/tools/live_run.hpp"
+#include "shm_test_names.hpp"
+
+namespace dartcatch {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kLogs = fs::path(__FILE__).parent_path().parent_path() / "data" / "trigger_logs";
+
+struct LogFacts {
+  std::uint64_t events = 0, pulses = 0;  // pulses: the log's sequence span (events + lost ones)
+  double seconds = 0;
+};
+
+LogFacts facts_of(const fs::path& log) {
+  auto events = trigger::read_trigger_log(log);
+  EXPECT_TRUE(events.has_value()) << events.error().message;
+  if (!events) return {};
+  LogFacts f;
+  f.events = events->size();
+  f.pulses = static_cast<std::uint64_t>(events->back().sequence - events->front().sequence + 1);
+  f.seconds = 1e-9 * static_cast<double>(events->back().host_ns - events->front().host_ns);
+  return f;
+}
+
+void replay_log(const std::string& name) {
+  const fs::path log = kLogs / name;
+  const LogFacts facts = facts_of(log);
+  ASSERT_GT(facts.events, 0u);
+  tools::RunConfig config;
+  config.sim.trigger_log = log.string();
+  config.duration_s = facts.seconds + 0.5;  // the cameras stop with the log; a little more to finish
+  config.sim.scene.seed = 4242;
+  config.sim.scene.gap_between_throws_s = 0.5;
+  config.pipeline.shm_prefix = test::unique_shm_name();
+  auto result = tools::run_live(config);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  const tools::RunSummary& s = result->summary;
+  std::printf("%s", tools::format_summary(s).c_str());
+
+  // Every pulse of the log exposed by both cameras; each frame delivered or counted lost.
+  EXPECT_EQ(s.camera_frames, 2 * facts.pulses);
+  EXPECT_EQ(s.camera_frames, s.frames + s.camera_drops + s.camera_underruns + s.discarded_at_stop);
+  EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.transport_lost);
+  EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.transport_lost);
+  EXPECT_EQ(s.stream.frames, s.frames);
+
+  // Pairing with the log's events, under its jitter, bursts, rate changes and gaps.
+  ASSERT_TRUE(s.trigger_source);
+  EXPECT_EQ(s.trigger_time_mismatches, 0u);
+  EXPECT_EQ(s.trigger_events_without_frames + s.trigger_events_matched, facts.events)
+      << "every event of the log matched by frames or counted without frames";
+  EXPECT_EQ(s.triggers_without_event, s.triggers_processed - s.trigger_events_matched);
+  EXPECT_LE(s.triggers_without_event, facts.pulses - facts.events) << "only the pulses the log has no event for";
+  if (s.frames_dropped == 0) {
+    EXPECT_EQ(s.triggers_processed, facts.pulses);
+    EXPECT_EQ(s.triggers_without_event, facts.pulses - facts.events);
+    EXPECT_EQ(s.triggers_partial, 0u);
+  }
+  std::printf("HIL %s: %llu pulses, %llu events; frame complete -> setpoint median %.1f us, p99 %.1f us, max %.1f us (%llu); "
+              "trigger -> setpoint median %.1f us, p99 %.1f us (not asserted)\n",
+              name.c_str(), static_cast<unsigned long long>(facts.pulses), static_cast<unsigned long long>(facts.events),
+              s.complete_to_setpoint.median_us, s.complete_to_setpoint.p99_us, s.complete_to_setpoint.max_us,
+              static_cast<unsigned long long>(s.complete_to_setpoint.count), s.trigger_to_setpoint.median_us, s.trigger_to_setpoint.p99_us);
+}
+
+TEST(HilTriggerLog, JitterAndLatePulses) { replay_log("jitter-100hz.csv"); }
+TEST(HilTriggerLog, Bursts) { replay_log("bursts-100hz.csv"); }
+TEST(HilTriggerLog, DoubleRate) { replay_log("rate-2x.csv"); }
+TEST(HilTriggerLog, FiftyMillisecondGapAndLostEvents) { replay_log("gap-50ms.csv"); }
+TEST(HilTriggerLog, RecordedFromTheSimulatedSource) { replay_log("sim-monitor-100hz.csv"); }
+
+}  // namespace
+}  // namespace dartcatch
