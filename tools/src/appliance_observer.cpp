@@ -6,6 +6,7 @@ namespace dartcatch::tools {
 
 std::expected<ApplianceObserver, FindError> ApplianceObserver::find(const std::string& prefix) {
   ApplianceObserver found;
+  found.prefix_ = prefix;
   for (int c = 0; c < rt::kMaxCameras; ++c) {
     const std::string name = prefix + "-cam" + std::to_string(c);
     auto o = shm::Observer::observe(name);
@@ -30,6 +31,17 @@ std::expected<ApplianceObserver, FindError> ApplianceObserver::find(const std::s
     found.segments_.push_back(std::move(*o));
   }
   return found;
+}
+
+bool ApplianceObserver::find_more_cameras() {
+  bool added = false;
+  while (segments_.size() < static_cast<std::size_t>(rt::kMaxCameras)) {
+    auto o = shm::Observer::observe(prefix_ + "-cam" + std::to_string(segments_.size()));
+    if (!o || o->producer_pid() != pid()) break;
+    segments_.push_back(std::move(*o));
+    added = true;
+  }
+  return added;
 }
 
 std::vector<CameraHealth> ApplianceObserver::health() const {

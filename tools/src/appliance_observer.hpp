@@ -21,6 +21,9 @@ class ApplianceObserver {
  public:
   // Observes <prefix>-cam0 and every further camera segment that exists.
   static std::expected<ApplianceObserver, FindError> find(const std::string& prefix);
+  // Observes camera segments that appeared since (the appliance creates them one by one while
+  // it starts). Returns true when one was added.
+  bool find_more_cameras();
 
   const shm::TelemetryRing& telemetry() const { return segments_.front().telemetry(); }
   std::int32_t pid() const { return segments_.front().producer_pid(); }
@@ -29,6 +32,7 @@ class ApplianceObserver {
   std::vector<CameraHealth> health() const;
 
  private:
+  std::string prefix_;
   std::vector<shm::Observer> segments_;
 };
 

@@ -173,6 +173,7 @@ int run_latency(Args args) {
   for (;;) {
     // Alive first, then drain: what the tracker wrote before it stopped is all read.
     const bool alive = appliance->alive();
+    if (appliance->find_more_cameras()) profile.set_cameras(appliance->cameras());
     drain();
     if (!alive) {
       stopped = true;

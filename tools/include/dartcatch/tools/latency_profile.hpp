@@ -62,6 +62,7 @@ class LatencyProfile {
 
   void add(const shm::StageTimestamps& record);
   void add_lost(std::uint64_t records) { counts_.telemetry_lost += records; }
+  void set_cameras(int cameras) { cameras_ = cameras; }
   LatencySnapshot snapshot() const;
   double window_s() const { return 1e-9 * static_cast<double>(window_ns_); }
   double budget_us() const { return budget_us_; }
