@@ -45,17 +45,31 @@ std::expected<Observer, ObserveError> Observer::observe(const std::string& name)
     return refuse(ObserveFailure::system, name, std::string("mmap failed: ") + std::strerror(e));
   }
   const auto* h = static_cast<const SegmentHeader*>(head);
-  const auto ok = check_compatible(*h, bytes, nullptr);
-  const std::uint64_t wanted = ok ? h->layout.payloads : 0;
-  const bool live = ok && h->state.load(std::memory_order_acquire) == SegmentState::live;
-  munmap(head, sizeof(SegmentHeader));
-  if (!ok) {
-    close(fd);
-    return refuse(ObserveFailure::incompatible, name, ok.error().message);
+  // A producer fills the header after sizing the segment and pre-faulting it, and marks it live
+  // last: until then the fields may be zero or half written, which is "not yet", not "other".
+  // The magic and layout version come first and stay where they are in every version.
+  std::string refused;
+  ObserveFailure kind = ObserveFailure::not_live;
+  std::uint64_t wanted = 0;
+  const std::uint64_t magic = h->magic;
+  const std::uint32_t version = h->layout_version;
+  if (magic == 0 || (magic == segment_magic && version == 0)) {
+    refused = "not live yet (being created by its producer)";
+  } else if (magic != segment_magic || version != layout_version) {
+    kind = ObserveFailure::incompatible;
+    refused = check_compatible(*h, bytes, nullptr).error().message;
+  } else if (h->state.load(std::memory_order_acquire) != SegmentState::live) {
+    refused = "not live (being created or retired by its producer)";
+  } else if (auto ok = check_compatible(*h, bytes, nullptr); !ok) {
+    kind = ObserveFailure::incompatible;
+    refused = ok.error().message;
+  } else {
+    wanted = h->layout.payloads;
   }
-  if (!live) {
+  munmap(head, sizeof(SegmentHeader));
+  if (!refused.empty()) {
     close(fd);
-    return refuse(ObserveFailure::not_live, name, "not live (being created or retired by its producer)");
+    return refuse(kind, name, refused);
   }
   // Everything up to the payloads: header, tables, latest state, telemetry. Pixels are not needed.
   void* p = mmap(nullptr, wanted, PROT_READ, MAP_SHARED, fd, 0);

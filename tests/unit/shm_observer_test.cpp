@@ -3,6 +3,10 @@
 // latest state, and says why it cannot observe (absent, other layout, retired).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <optional>
 #include <string>
@@ -132,6 +136,20 @@ TEST(ShmObserver, SaysWhySegmentCannotBeObserved) {
                                        ", this process expects " + std::to_string(layout_version)),
             std::string::npos)
       << other.error().message;
+}
+
+// A producer sizes the segment, pre-faults it and writes the header last: a profiler that looks
+// meanwhile is told "not yet" (and waits), not "another build".
+TEST(ShmObserver, SegmentBeingCreatedIsNotLiveYetRatherThanIncompatible) {
+  const auto name = test::unique_shm_name();
+  const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(ftruncate(fd, static_cast<off_t>(compute_layout(small_config()).total_bytes)), 0);
+  close(fd);
+  auto o = Observer::observe(name);
+  shm_unlink(name.c_str());
+  ASSERT_FALSE(o.has_value());
+  EXPECT_EQ(o.error().kind, ObserveFailure::not_live) << o.error().message;
 }
 
 TEST(ShmObserver, ProducerGoneIsNoticed) {
