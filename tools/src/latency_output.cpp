@@ -89,8 +89,8 @@ std::string format_latency_terminal(const LatencyView& v) {
   for (const CameraHealth& k : v.cameras) {
     std::snprintf(line, sizeof line,
                   "%s: frames %" PRIu64 ", incomplete %" PRIu64 ", dropped: %" PRIu64 " no buffer, %" PRIu64 " by the camera, %" PRIu64
-                  " pool exhausted, %" PRIu64 " reader ring full\n",
-                  k.segment.c_str(), k.frames, k.incomplete, k.underruns, k.sensor_drops, k.pool_exhausted_drops, k.ring_full_drops);
+                  " reader ring full | published %" PRIu64 ", loans refused (pool empty) %" PRIu64 "\n",
+                  k.segment.c_str(), k.frames, k.incomplete, k.underruns, k.sensor_drops, k.ring_full_drops, k.published, k.pool_exhausted_drops);
     out += line;
   }
   std::snprintf(line, sizeof line, "\n%-32s | last %4.0f s:   n      p50      p90      p99    p99.9       max | since start:   n      p50      p90      p99    p99.9       max\n",
