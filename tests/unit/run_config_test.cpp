@@ -142,7 +142,7 @@ TEST_F(RunConfigFile, KeysOverrideTheirFields) {
 TEST_F(RunConfigFile, UnknownKeyInASectionNamesFileLineKeyAndTheKnownOnes) {
   const std::string error = error_of("sim:\n  fps: 100\n  fpss: 200\n");
   EXPECT_EQ(error.rfind(where(3) + "unknown key 'sim.fpss' (known: seed, fps, throws,", 0), 0u) << error;
-  EXPECT_NE(error.find("link_bits_per_s, sensor_thread)"), std::string::npos) << error;
+  EXPECT_NE(error.find("link_bits_per_s, trigger_log, sensor_thread)"), std::string::npos) << error;
 }
 
 TEST_F(RunConfigFile, UnknownSectionIsAnUnknownKey) {
