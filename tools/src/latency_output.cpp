@@ -93,8 +93,12 @@ std::string format_latency_terminal(const LatencyView& v) {
                   k.segment.c_str(), k.frames, k.incomplete, k.underruns, k.sensor_drops, k.ring_full_drops, k.published, k.pool_exhausted_drops);
     out += line;
   }
-  std::snprintf(line, sizeof line, "\n%-32s | last %4.0f s:   n      p50      p90      p99    p99.9       max | since start:   n      p50      p90      p99    p99.9       max\n",
-                "latency (us)", v.window_s);
+  char window[40];
+  std::snprintf(window, sizeof window, "last %.0f s", v.window_s);
+  std::snprintf(line, sizeof line, "\n%-32s | %-53s |        %s\n", "", window, "since start");
+  out += line;
+  const char* const columns = "      n      p50      p90      p99    p99.9       max";
+  std::snprintf(line, sizeof line, "%-32s | %s |        %s\n", "latency (us)", columns, columns);
   out += line;
   for (std::size_t k = 0; k < kLatencyStageCount; ++k) {
     if (k == kBudgetStage) out += std::string(32, '-') + "-+\n";
