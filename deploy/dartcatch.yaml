@@ -109,11 +109,13 @@ detector:
 tracker:
   priority: 70
   cpus: []
+  model: viewline-midpoint        # viewline-midpoint (Approach 1) | per-camera (Approach 2)
   max_gap_m: 0.02                 # viewlines further apart saw different things
   volume_min: [-1.5, -1.5, 0.02]  # working volume (m); triangulations outside are not darts
   volume_max: [1.5, 2, 3.5]
   accel_noise_q: 0.03             # white acceleration noise density, m^2/s^3
   gate_chi2: 16.266               # measurement gate (chi-square, 3 dof)
+  view_gate_chi2: 13.816          # per-camera model: gate per camera (chi-square, 2 dof)
   max_silence_ms: 100             # drop a trajectory this long without a measurement
   init_speed_min: 2               # m/s, plausible speeds for a two-point start
   init_speed_max: 20

@@ -8,6 +8,7 @@
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
 #include "dartcatch/rt/estimator/triangulation.hpp"
+#include "dartcatch/rt/estimator/view_measurement.hpp"
 
 
 namespace dartcatch::rt {
@@ -52,6 +53,60 @@ TEST(EstimatorAllocation, ProcessAllocatesNothing) {
   EXPECT_GT(predictions, 0);
   EXPECT_GT(manager.measurements_ignored(), 0u);
   EXPECT_GT(manager.trajectories_started(), kMaxTrajectories);  // the overflow path ran too
+}
+
+// The per-camera model's step: views of two cameras, seeds, clutter, more than the caps.
+TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
+  CameraCalibration c;
+  c.image_width = 656;
+  c.image_height = 490;
+  c.camera_matrix << 700.0, 0.0, 328.0, 0.0, 700.0, 245.0, 0.0, 0.0, 1.0;
+  c.distortion = {-0.2, 0.0, 0.0, 0.0, 0.0};
+  c.translation = Eigen::Vector3d(0.45, 0.0, 0.0);
+  const CameraModel a(c);
+  c.translation = Eigen::Vector3d(-0.45, 0.0, 0.0);
+  const CameraModel b(c);
+  const CameraModel* cams[2] = {&a, &b};
+  TrackerConfig config;
+  config.max_silence_ns = 1'000'000'000;
+  TrajectoryManager manager(config);
+  std::vector<std::vector<ViewMeasurement>> views;
+  std::vector<std::vector<SeedPoint>> seeds;
+  for (int k = 0; k < 30; ++k) {
+    const double t = 0.02 * k;
+    const std::int64_t t_ns = k * kStepNs;
+    std::vector<ViewMeasurement> vs;
+    std::vector<SeedPoint> ss;
+    const int clutter = k % 5 == 0 ? 20 : 2;
+    for (int cam = 0; cam < 2; ++cam) {
+      for (int p = 0; p < 3 + clutter; ++p) {
+        const Eigen::Vector3d x = p < 3 ? Eigen::Vector3d(-0.3 + 0.3 * p - 0.2 * t, 0.1 + 1.2 * t - 0.5 * kGravity * t * t,
+                                                          2.5 - 6.0 * t)
+                                        : Eigen::Vector3d(-0.5 + 0.05 * p, 0.3 + 0.01 * k, 1.5);
+        const auto pixel = cams[cam]->project(x);
+        const auto m = make_view_measurement(*cams[cam], cam, *pixel, Eigen::Matrix2d::Identity(), t_ns + cam * 20'000);
+        vs.push_back(*m);
+      }
+    }
+    const int per_camera = static_cast<int>(vs.size()) / 2;
+    for (int p = 0; p < per_camera; ++p) {
+      const Eigen::Vector3d x = p < 3 ? Eigen::Vector3d(-0.3 + 0.3 * p - 0.2 * t, 0.1 + 1.2 * t - 0.5 * kGravity * t * t,
+                                                        2.5 - 6.0 * t)
+                                      : Eigen::Vector3d(-0.5 + 0.05 * p, 0.3 + 0.01 * k, 1.5);
+      ss.push_back({{x, 1e-5 * Eigen::Matrix3d::Identity(), t_ns + 10'000}, p, per_camera + p});
+    }
+    views.push_back(vs);
+    seeds.push_back(ss);
+  }
+  long predictions = 0;
+  const long before = test::allocation_count();
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    predictions += static_cast<long>(manager.process_views(static_cast<std::int64_t>(k) * kStepNs, views[k], seeds[k]).size());
+  }
+  EXPECT_EQ(test::allocation_count() - before, 0);
+  EXPECT_GT(predictions, 0);
+  EXPECT_GT(manager.measurements_ignored(), 0u);
+  EXPECT_GT(manager.trajectories_started(), kMaxTrajectories);
 }
 
 TEST(EstimatorAllocation, TriangulateAllocatesNothing) {

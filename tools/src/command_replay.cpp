@@ -12,10 +12,12 @@ namespace dartcatch::tools {
 int run_replay(Args args) {
   std::string dir, predictions, detector = "best";
   PipelineConfig config;
+  std::string model(rt::measurement_model_name(config.stereo.model));
   ArgParser parser("dartcatch replay", "Runs the detector and tracker over a recording, trigger by trigger, and writes\n"
                                        "t_ns,track,x,y,cov_xx,cov_xy,cov_yy,t_impact_ns,n_meas per hit prediction.");
   parser.positional("DIR", &dir, "recording folder");
   parser.option("predictions", &predictions, "CSV file to write (required)");
+  parser.option("model", &model, "measurement model: viewline-midpoint (Approach 1) or per-camera (Approach 2)");
   parser.option("max-gap", &config.stereo.max_gap_m, "viewline gap above which a stereo pair is rejected, m");
   parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3");
   parser.option("measurement-floor", &config.stereo.tracker.measurement_floor_m,
@@ -23,6 +25,13 @@ int run_replay(Args args) {
   add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
   if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;
+  if (const auto parsed = rt::parse_measurement_model(model)) {
+    config.stereo.model = *parsed;
+  } else {
+    std::fprintf(stderr, "dartcatch replay: --model must be one of %s; got '%s'\n",
+                 std::string(rt::kMeasurementModelChoices).c_str(), model.c_str());
+    return 2;
+  }
   if (predictions.empty()) {
     std::fprintf(stderr, "dartcatch replay: --predictions FILE is required (see dartcatch replay --help)\n");
     return 2;

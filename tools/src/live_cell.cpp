@@ -66,7 +66,8 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns)
     sim::SimCameraConfig cam;
     cam.camera = c;
     cam.link_bits_per_s = config.sim.link_bits_per_s;
-    cam.drop_probability = scene_.drop_probability;
+    const bool may_drop = scene_.drop_camera < 0 || scene_.drop_camera == c;
+    cam.drop_probability = may_drop ? scene_.drop_probability : 0.0;
     cam.incomplete_probability = scene_.incomplete_probability;
     cam.late_probability = config.sim.late_probability;
     cam.late_ns = config.sim.late_ns;

@@ -332,6 +332,23 @@ void detector_implementation() {
   add(std::move(spec));
 }
 
+void measurement_model() {
+  const std::string name = "tracker.model";
+  KeySpec spec;
+  spec.name = name;
+  spec.check = [](const RunConfig&) -> Message { return std::nullopt; };
+  spec.read = [name](const YamlNode& node, RunConfig& c) -> Message {
+    const auto parsed = node.kind == YamlNode::Kind::scalar ? rt::parse_measurement_model(node.scalar) : std::nullopt;
+    if (!parsed) return type_error(name, "one of " + std::string(rt::kMeasurementModelChoices), node);
+    c.pipeline.stereo.model = *parsed;
+    return std::nullopt;
+  };
+  spec.write = [](const RunConfig& c) -> Message {
+    return std::string(rt::measurement_model_name(c.pipeline.stereo.model));
+  };
+  add(std::move(spec));
+}
+
 void candidate_position() {
   const std::string name = "detector.position";
   KeySpec spec;
@@ -544,11 +561,13 @@ void build_specs() {
   real("detector.base_sigma_px", FIELD(pipeline.detector.base_sigma_px), closed(0.0, 10.0));
 
   thread("tracker", FIELD(pipeline.tracker));
+  measurement_model();
   real("tracker.max_gap_m", FIELD(pipeline.stereo.max_gap_m), positive(1.0));
   vector3("tracker.volume_min", FIELD(pipeline.stereo.volume_min), closed(-10.0, 10.0));
   vector3("tracker.volume_max", FIELD(pipeline.stereo.volume_max), closed(-10.0, 10.0));
   real("tracker.accel_noise_q", FIELD(pipeline.stereo.tracker.accel_noise_q), positive(1000.0));
   real("tracker.gate_chi2", FIELD(pipeline.stereo.tracker.gate_chi2), positive(1000.0));
+  real("tracker.view_gate_chi2", FIELD(pipeline.stereo.tracker.view_gate_chi2), positive(1000.0));
   milliseconds("tracker.max_silence_ms", FIELD(pipeline.stereo.tracker.max_silence_ns),
                positive(10000.0));
   real("tracker.init_speed_min", FIELD(pipeline.stereo.tracker.init_speed_min), positive(100.0));

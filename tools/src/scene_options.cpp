@@ -15,6 +15,7 @@ void add_scene_options(ArgParser& parser, sim::SceneConfig& scene) {
   parser.option("noise", &scene.noise_sigma, "sensor noise sigma, grey levels");
   parser.option("distractors", &scene.distractors, "dart-coloured blobs in each camera's background");
   parser.option("drop", &scene.drop_probability, "probability that a frame is missing");
+  parser.option("drop-camera", &scene.drop_camera, "only this camera's frames go missing (-1: every camera's)");
   parser.option("incomplete", &scene.incomplete_probability, "probability that a frame is incomplete");
 }
 
@@ -29,6 +30,10 @@ Result<void> validate_scene(const sim::SceneConfig& s) {
   if (!(s.noise_sigma >= 0.0 && s.noise_sigma <= 50.0)) return fail("--noise must be 0..50");
   if (s.distractors < 0 || s.distractors > 20) return fail("--distractors must be 0..20");
   if (!(s.drop_probability >= 0.0 && s.drop_probability <= 1.0)) return fail("--drop must be 0..1");
+  if (s.drop_camera < -1 || s.drop_camera >= s.cameras) {
+    return fail("--drop-camera must be -1 (all) or a camera 0.." + std::to_string(s.cameras - 1) + ", got " +
+                std::to_string(s.drop_camera));
+  }
   if (!(s.incomplete_probability >= 0.0 && s.incomplete_probability <= 1.0)) return fail("--incomplete must be 0..1");
   return {};
 }

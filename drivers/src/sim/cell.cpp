@@ -61,7 +61,8 @@ FrameFate frame_fate(const SceneConfig& config, int camera, std::int64_t seq) {
         {config.seed, detail::tag(s), static_cast<std::uint64_t>(camera), static_cast<std::uint64_t>(seq)}));
   };
   FrameFate fate;
-  if (draw(detail::Stream::drops) < config.drop_probability) {
+  const bool may_drop = config.drop_camera < 0 || config.drop_camera == camera;
+  if (may_drop && draw(detail::Stream::drops) < config.drop_probability) {
     fate.status = FrameStatus::missing;
   } else {
     const double u = draw(detail::Stream::incomplete);

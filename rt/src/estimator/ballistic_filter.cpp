@@ -74,4 +74,25 @@ void BallisticFilter::update(const Eigen::Vector3d& z, const Eigen::Matrix3d& r)
   p_ = 0.5 * (p + p.transpose());
 }
 
+double BallisticFilter::mahalanobis2(const Eigen::Matrix<double, 2, 3>& h, const Eigen::Vector2d& b,
+                                     const Eigen::Matrix2d& r) const {
+  const Eigen::Vector2d innovation = -(h * x_.head<3>() + b);
+  const Eigen::Matrix2d s = h * p_.topLeftCorner<3, 3>() * h.transpose() + r;
+  return innovation.dot(s.ldlt().solve(innovation));
+}
+
+void BallisticFilter::update(const Eigen::Matrix<double, 2, 3>& h, const Eigen::Vector2d& b,
+                             const Eigen::Matrix2d& r) {
+  const Eigen::Vector2d innovation = -(h * x_.head<3>() + b);
+  // H = [h 0]: P Hᵀ = (left three columns of P) hᵀ.
+  const Eigen::Matrix<double, 6, 2> pht = p_.leftCols<3>() * h.transpose();
+  const Eigen::Matrix2d s = h * pht.topRows<3>() + r;
+  const Eigen::Matrix<double, 6, 2> gain = s.ldlt().solve(pht.transpose()).transpose();
+  x_ += gain * innovation;
+  Eigen::Matrix<double, 6, 6> i_kh = Eigen::Matrix<double, 6, 6>::Identity();
+  i_kh.leftCols<3>() -= gain * h;
+  const Cov6 p = i_kh * p_ * i_kh.transpose() + gain * r * gain.transpose();
+  p_ = 0.5 * (p + p.transpose());
+}
+
 }  // namespace dartcatch::rt

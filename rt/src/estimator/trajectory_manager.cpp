@@ -191,20 +191,8 @@ std::span<const TrackPrediction> TrajectoryManager::process(std::int64_t step_ns
     if (!free_measurement[i]) continue;
     const std::size_t slot = slot_for_new(step_ns);
     if (slot == kMaxTrajectories) break;
-    const Measurement3d& m = step_measurements[i];
-    Trajectory& t = trajectories_[slot];
-    t.id = next_id_++;
-    t.measurements = 1;
-    t.initialised = false;
-    t.first = m;
-    State6 x = State6::Zero();
-    x.head<3>() = m.position;
-    Cov6 p = Cov6::Zero();
-    p.topLeftCorner<3, 3>() = m.covariance;
-    t.filter = BallisticFilter(x, p, m.t_ns, config_.accel_noise_q);
-    t.last_update_ns = step_ns;
+    start_tentative(step_ns, step_measurements[i], slot);
     took[slot] = -1;  // new, not updated: it has no velocity to predict with
-    ++started_;
   }
 
   // Two trajectories that took the same measurement follow the same dart: keep the one with
@@ -220,10 +208,34 @@ std::span<const TrackPrediction> TrajectoryManager::process(std::int64_t step_ns
     }
   }
 
+  std::array<bool, kMaxTrajectories> updated{};
+  for (std::size_t s = 0; s < count_; ++s) updated[s] = took[s] >= 0;
+  const std::size_t predictions = make_predictions(updated, drop);
+  compact(drop);
+  return {predictions_.data(), predictions};
+}
+
+void TrajectoryManager::start_tentative(std::int64_t step_ns, const Measurement3d& m, std::size_t slot) {
+  Trajectory& t = trajectories_[slot];
+  t.id = next_id_++;
+  t.measurements = 1;
+  t.initialised = false;
+  t.first = m;
+  State6 x = State6::Zero();
+  x.head<3>() = m.position;
+  Cov6 p = Cov6::Zero();
+  p.topLeftCorner<3, 3>() = m.covariance;
+  t.filter = BallisticFilter(x, p, m.t_ns, config_.accel_noise_q);
+  t.last_update_ns = step_ns;
+  ++started_;
+}
+
+std::size_t TrajectoryManager::make_predictions(const std::array<bool, kMaxTrajectories>& updated,
+                                                const std::array<bool, kMaxTrajectories>& drop) {
   std::size_t predictions = 0;
   for (std::size_t s = 0; s < count_; ++s) {
     const Trajectory& t = trajectories_[s];
-    if (drop[s] || took[s] < 0 || !t.initialised) continue;
+    if (drop[s] || !updated[s] || !t.initialised) continue;
     const auto hit = predict_hit(t.filter.state(), t.filter.covariance(), t.filter.time_ns(),
                                  config_.accel_noise_q, config_.min_approach_speed);
     if (!hit) continue;
@@ -232,8 +244,7 @@ std::span<const TrackPrediction> TrajectoryManager::process(std::int64_t step_ns
     const double speed = hit->velocity.norm();
     if (speed > 0.0) out.hit.t_impact_ns -= static_cast<std::int64_t>(std::llround(config_.tip_lead_m / speed * 1e9));
   }
-  compact(drop);
-  return {predictions_.data(), predictions};
+  return predictions;
 }
 
 }  // namespace dartcatch::rt

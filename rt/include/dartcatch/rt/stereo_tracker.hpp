@@ -1,11 +1,18 @@
 #pragma once
-// The per-trigger estimation stage: detections of both cameras -> viewline-midpoint
-// triangulation of every candidate pair (gap test rejects pairs that saw different things) ->
-// multi-trajectory tracker -> hit predictions. Shared by offline replay and the live pipeline.
+// The per-trigger estimation stage, shared by offline replay and the live pipeline, with one of
+// two measurement models (docs/estimator.md):
+// - viewline midpoint (the paper's Approach 1): every candidate pair of cameras 0 and 1 is
+//   triangulated (the gap test rejects pairs that saw different things) and the 3D points go to
+//   the multi-trajectory tracker;
+// - per camera (Approach 2): every camera's candidates update the trajectories on their own, as
+//   two plane constraints at that camera's exposure time; triangulated pairs of cameras 0 and 1
+//   only start new trajectories. Any number of cameras; a frame without its partner still counts.
 // Construction allocates; process() does not.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "dartcatch/drivers/camera_model.hpp"
@@ -14,7 +21,14 @@
 
 namespace dartcatch::rt {
 
+enum class MeasurementModel { viewline_midpoint, per_camera };
+
+std::optional<MeasurementModel> parse_measurement_model(std::string_view name);
+std::string_view measurement_model_name(MeasurementModel model);
+inline constexpr std::string_view kMeasurementModelChoices = "viewline-midpoint, per-camera";
+
 struct StereoConfig {
+  MeasurementModel model = MeasurementModel::viewline_midpoint;
   double max_gap_m = 0.02;  // viewlines further apart than this saw different things
   // Working volume in front of the board; triangulations outside are not darts.
   Eigen::Vector3d volume_min{-1.5, -1.5, 0.02};
@@ -36,12 +50,15 @@ struct StereoStats {
   std::uint64_t pairs_tried = 0;
   std::uint64_t pairs_rejected_gap = 0;
   std::uint64_t pairs_rejected_volume = 0;
-  std::uint64_t measurements = 0;
+  std::uint64_t measurements = 0;      // triangulated points (per-camera model: seeds)
+  std::uint64_t view_measurements = 0;  // per-camera model: detections made into constraints
+  std::uint64_t views_rejected = 0;     // per-camera model: pixel covariance or lens not invertible
+  std::uint64_t views_over_capacity = 0;  // per-camera model: beyond kMaxViewsPerStep
 };
 
 class StereoTracker {
  public:
-  // Approach 1 uses the first two cameras of the rig.
+  // Approach 1 uses the first two cameras of the rig; the per-camera model all of them.
   StereoTracker(std::vector<CameraModel> cameras, const StereoConfig& config);
 
   // step_ns: the trigger time of this step.
@@ -53,11 +70,16 @@ class StereoTracker {
   std::span<const Measurement3d> last_measurements() const { return {measurements_.data(), measurement_count_}; }
 
  private:
+  std::span<const TrackPrediction> process_per_camera(std::int64_t step_ns,
+                                                      std::span<const CameraDetections> per_camera);
+
   std::vector<CameraModel> cameras_;
   StereoConfig config_;
   TrajectoryManager manager_;
   std::array<Measurement3d, kMaxMeasurementsPerStep> measurements_{};
   std::size_t measurement_count_ = 0;
+  std::array<ViewMeasurement, kMaxViewsPerStep> views_{};
+  std::array<SeedPoint, kMaxMeasurementsPerStep> seeds_{};
   StereoStats stats_{};
 };
 

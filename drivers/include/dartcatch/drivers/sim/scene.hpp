@@ -74,6 +74,7 @@ struct SceneConfig {
   int cameras = 2;
   int distractors = 0;               // dart-coloured blobs in the background, off the path
   double drop_probability = 0.0;     // per frame: missing
+  int drop_camera = -1;              // drop_probability applies to this camera only (-1: to all)
   double incomplete_probability = 0.0;  // per frame: missing packets
   int width = 656, height = 490;
 };

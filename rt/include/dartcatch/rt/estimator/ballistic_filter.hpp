@@ -14,6 +14,8 @@ using Cov6 = Eigen::Matrix<double, 6, 6>;
 inline constexpr double kGravity = 9.81;
 // chi-square 3 dof, 99.9 %: a 3D innovation beyond this is an outlier.
 inline constexpr double kGateChi2Dof3 = 16.266;
+// chi-square 2 dof, 99.9 %: the same for one camera's two plane constraints.
+inline constexpr double kGateChi2Dof2 = 13.816;
 
 Eigen::Matrix<double, 6, 6> transition_matrix(double h);
 State6 gravity_input(double h);  // Γ(h) u with u = 1
@@ -30,6 +32,12 @@ class BallisticFilter {
   // filter's current time (call predict_to first).
   double mahalanobis2(const Eigen::Vector3d& z, const Eigen::Matrix3d& r) const;
   void update(const Eigen::Vector3d& z, const Eigen::Matrix3d& r);
+
+  // Two rows linear in the position (Approach 2's plane pair of one camera): 0 = h p + b + e,
+  // e ~ N(0, r). Squared Mahalanobis distance of the innovation −(h p̂ + b), and the update.
+  double mahalanobis2(const Eigen::Matrix<double, 2, 3>& h, const Eigen::Vector2d& b,
+                      const Eigen::Matrix2d& r) const;
+  void update(const Eigen::Matrix<double, 2, 3>& h, const Eigen::Vector2d& b, const Eigen::Matrix2d& r);
 
   const State6& state() const { return x_; }
   const Cov6& covariance() const { return p_; }

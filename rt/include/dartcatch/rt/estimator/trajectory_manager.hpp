@@ -11,6 +11,7 @@
 
 #include "dartcatch/rt/estimator/ballistic_filter.hpp"
 #include "dartcatch/rt/estimator/hit_predictor.hpp"
+#include "dartcatch/rt/estimator/view_measurement.hpp"
 
 namespace dartcatch::rt {
 
@@ -20,9 +21,18 @@ struct Measurement3d {
   std::int64_t t_ns = 0;  // when the position was true (mid-exposure)
 };
 
+// A stereo pair's triangulated point (per-camera model): it may start a trajectory, and its two
+// views (indices into the step's view list) are what the start is computed from.
+struct SeedPoint {
+  Measurement3d point{};
+  int view_a = -1;
+  int view_b = -1;
+};
+
 struct TrackerConfig {
   double accel_noise_q = 0.03;         // m²/s³, white acceleration noise density (tuned: docs/estimator.md)
   double gate_chi2 = kGateChi2Dof3;
+  double view_gate_chi2 = kGateChi2Dof2;  // per-camera model: gate on one camera's two constraints
   std::int64_t max_silence_ns = 100'000'000;  // drop a trajectory this long without a measurement
   double init_speed_min = 2.0;         // m/s, plausible dart speeds for a two-point start
   double init_speed_max = 20.0;
@@ -39,6 +49,7 @@ struct TrackerConfig {
 
 inline constexpr std::size_t kMaxTrajectories = 16;
 inline constexpr std::size_t kMaxMeasurementsPerStep = 16;
+inline constexpr std::size_t kMaxViewsPerStep = 32;  // per-camera model: all cameras' detections
 
 struct TrackPrediction {
   int track_id = 0;
@@ -66,6 +77,15 @@ class TrajectoryManager {
   std::span<const TrackPrediction> process(std::int64_t step_ns,
                                            std::span<const Measurement3d> measurements);
 
+  // The same step with the per-camera model (Approach 2, docs/estimator.md): every view updates
+  // the initialised trajectories on its own, at its own time (views of one camera must be
+  // consecutive; cameras are applied in the given order, so give them in exposure order);
+  // seeds (triangulated pairs whose views nobody took) start and initialise trajectories.
+  // Views beyond kMaxViewsPerStep and seeds beyond kMaxMeasurementsPerStep are ignored and
+  // counted in measurements_ignored().
+  std::span<const TrackPrediction> process_views(std::int64_t step_ns, std::span<const ViewMeasurement> views,
+                                                 std::span<const SeedPoint> seeds);
+
   std::size_t trajectory_count() const;
   TrajectoryView trajectory(std::size_t index) const;
   std::uint64_t measurements_ignored() const { return ignored_; }
@@ -77,6 +97,7 @@ class TrajectoryManager {
     int measurements = 0;
     bool initialised = false;
     Measurement3d first{};       // the single point of a not-yet-initialised trajectory
+    std::array<ViewMeasurement, 2> first_views{};  // per-camera model: the views of that point
     BallisticFilter filter{};
     std::int64_t last_update_ns = 0;
   };
@@ -89,6 +110,15 @@ class TrajectoryManager {
   int nearest_second_point(const Trajectory& tentative, std::span<const Measurement3d> measurements,
                            std::span<const bool> offered) const;
   void initialise(Trajectory& tentative, const Measurement3d& second) const;
+  // Per-camera model: the start from the four views of both points (view_initialiser.hpp),
+  // the two-point start if they do not determine the state.
+  void initialise_from_seed(Trajectory& tentative, const SeedPoint& second,
+                            std::span<const ViewMeasurement> views) const;
+  int nearest_view_in_gate(const BallisticFilter& filter, std::span<const ViewMeasurement> group) const;
+  // Starts a tentative trajectory at a point nobody took (both models).
+  void start_tentative(std::int64_t step_ns, const Measurement3d& m, std::size_t slot);
+  std::size_t make_predictions(const std::array<bool, kMaxTrajectories>& updated,
+                               const std::array<bool, kMaxTrajectories>& drop);
   // Slot for a new trajectory: a free one, else the oldest not touched in this step
   // (tentative ones first); kMaxTrajectories when there is none.
   std::size_t slot_for_new(std::int64_t step_ns);

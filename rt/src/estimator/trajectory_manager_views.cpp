@@ -1,0 +1,161 @@
+// TrajectoryManager's step with the per-camera measurement model (Approach 2): each camera's
+// detection updates a trajectory on its own, through its two plane constraints, at that
+// camera's exposure time. docs/estimator.md, section 8.
+#include <algorithm>
+#include <cstdint>
+
+#include "dartcatch/rt/estimator/trajectory_manager.hpp"
+#include "dartcatch/rt/estimator/view_initialiser.hpp"
+
+namespace dartcatch::rt {
+
+namespace {
+// One bit per view of the step: which views a trajectory took.
+using ViewBits = std::uint32_t;
+static_assert(kMaxViewsPerStep <= 32, "ViewBits holds one bit per view");
+
+ViewBits bit(int view) { return ViewBits{1} << static_cast<unsigned>(view); }
+}  // namespace
+
+int TrajectoryManager::nearest_view_in_gate(const BallisticFilter& filter,
+                                            std::span<const ViewMeasurement> group) const {
+  int best = -1;
+  double best_d2 = config_.view_gate_chi2;
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    BallisticFilter predicted = filter;
+    predicted.predict_to(group[i].t_ns);
+    const Eigen::Vector3d p = predicted.state().head<3>();
+    const double d2 =
+        predicted.mahalanobis2(group[i].h, group[i].b, view_noise(group[i], p, config_.measurement_floor_m));
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+void TrajectoryManager::initialise_from_seed(Trajectory& tentative, const SeedPoint& second,
+                                             std::span<const ViewMeasurement> views) const {
+  const std::array<ViewMeasurement, 4> four = {tentative.first_views[0], tentative.first_views[1],
+                                               views[static_cast<std::size_t>(second.view_a)],
+                                               views[static_cast<std::size_t>(second.view_b)]};
+  const auto start =
+      initialise_from_views(four, second.point.t_ns, config_.measurement_floor_m, config_.accel_noise_q);
+  if (!start) {
+    initialise(tentative, second.point);
+    return;
+  }
+  tentative.filter = BallisticFilter(start->x, start->p, start->t_ns, config_.accel_noise_q);
+  tentative.initialised = true;
+}
+
+std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t step_ns,
+                                                                 std::span<const ViewMeasurement> all_views,
+                                                                 std::span<const SeedPoint> all_seeds) {
+  const std::size_t n_views = std::min(all_views.size(), kMaxViewsPerStep);
+  const std::size_t n_seeds = std::min(all_seeds.size(), kMaxMeasurementsPerStep);
+  ignored_ += (all_views.size() - n_views) + (all_seeds.size() - n_seeds);
+  const std::span<const ViewMeasurement> views = all_views.first(n_views);
+
+  age_out(step_ns);
+
+  // Seeds that refer to an ignored view cannot be used.
+  std::array<SeedPoint, kMaxMeasurementsPerStep> seeds;
+  std::array<Measurement3d, kMaxMeasurementsPerStep> seed_points;
+  std::size_t seed_count = 0;
+  const double floor2 = config_.measurement_floor_m * config_.measurement_floor_m;
+  for (std::size_t i = 0; i < n_seeds; ++i) {
+    const SeedPoint& s = all_seeds[i];
+    if (s.view_a < 0 || s.view_b < 0 || static_cast<std::size_t>(s.view_a) >= n_views ||
+        static_cast<std::size_t>(s.view_b) >= n_views) {
+      ++ignored_;
+      continue;
+    }
+    seeds[seed_count] = s;
+    seeds[seed_count].point.covariance.diagonal().array() += floor2;
+    seed_points[seed_count] = seeds[seed_count].point;
+    ++seed_count;
+  }
+
+  std::array<ViewBits, kMaxTrajectories> took{};
+  ViewBits taken = 0;
+  const std::size_t existing = count_;
+
+  // Established trajectories: one view per camera at most, camera by camera in the given order,
+  // each at its own time. Several trajectories may take the same view (resolved below).
+  for (std::size_t s = 0; s < existing; ++s) {
+    Trajectory& t = trajectories_[s];
+    if (!t.initialised) continue;
+    for (std::size_t begin = 0; begin < n_views;) {
+      std::size_t end = begin + 1;
+      while (end < n_views && views[end].camera == views[begin].camera) ++end;
+      const int local = nearest_view_in_gate(t.filter, views.subspan(begin, end - begin));
+      if (local >= 0) {
+        const int index = static_cast<int>(begin) + local;
+        const ViewMeasurement& m = views[static_cast<std::size_t>(index)];
+        t.filter.predict_to(m.t_ns);
+        t.filter.update(m.h, m.b, view_noise(m, t.filter.state().head<3>(), config_.measurement_floor_m));
+        took[s] |= bit(index);
+      }
+      begin = end;
+    }
+    if (took[s] != 0) {
+      ++t.measurements;
+      t.last_update_ns = step_ns;
+      taken |= took[s];
+    }
+  }
+
+  // Tentative trajectories see the seeds whose views the established ones left.
+  std::array<bool, kMaxMeasurementsPerStep> offered{};
+  for (std::size_t i = 0; i < seed_count; ++i) offered[i] = ((bit(seeds[i].view_a) | bit(seeds[i].view_b)) & taken) == 0;
+  for (std::size_t s = 0; s < existing; ++s) {
+    Trajectory& t = trajectories_[s];
+    if (t.initialised) continue;
+    const int best = nearest_second_point(t, {seed_points.data(), seed_count}, {offered.data(), seed_count});
+    if (best < 0) continue;
+    const SeedPoint& seed = seeds[static_cast<std::size_t>(best)];
+    initialise_from_seed(t, seed, views);
+    ++t.measurements;
+    t.last_update_ns = step_ns;
+    took[s] = bit(seed.view_a) | bit(seed.view_b);
+  }
+  for (std::size_t s = 0; s < existing; ++s) {
+    if (!trajectories_[s].initialised || took[s] == 0) continue;
+    taken |= took[s];
+  }
+
+  // A seed none of whose views was taken may be the first point of a new dart.
+  for (std::size_t i = 0; i < seed_count; ++i) {
+    const SeedPoint& seed = seeds[i];
+    if (((bit(seed.view_a) | bit(seed.view_b)) & taken) != 0) continue;
+    const std::size_t slot = slot_for_new(step_ns);
+    if (slot == kMaxTrajectories) break;
+    start_tentative(step_ns, seed.point, slot);
+    Trajectory& t = trajectories_[slot];
+    t.first_views = {views[static_cast<std::size_t>(seed.view_a)], views[static_cast<std::size_t>(seed.view_b)]};
+    took[slot] = 0;  // new, not updated: it has no velocity to predict with
+  }
+
+  // Two trajectories that took a common view follow the same dart: keep the one with more
+  // evidence (tie: the older id).
+  std::array<bool, kMaxTrajectories> drop{};
+  for (std::size_t s = 0; s < count_; ++s) {
+    const Trajectory& t = trajectories_[s];
+    if (took[s] == 0 || !t.initialised) continue;
+    for (std::size_t r = 0; r < count_ && !drop[s]; ++r) {
+      const Trajectory& o = trajectories_[r];
+      if (r == s || (took[r] & took[s]) == 0 || !o.initialised) continue;
+      drop[s] = o.measurements > t.measurements || (o.measurements == t.measurements && o.id < t.id);
+    }
+  }
+
+  std::array<bool, kMaxTrajectories> updated{};
+  for (std::size_t s = 0; s < count_; ++s) updated[s] = took[s] != 0;
+  const std::size_t predictions = make_predictions(updated, drop);
+  compact(drop);
+  return {predictions_.data(), predictions};
+}
+
+}  // namespace dartcatch::rt
