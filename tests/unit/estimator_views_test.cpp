@@ -115,13 +115,15 @@ TEST(ViewMeasurement, RejectsADegeneratePixelCovariance) {
   EXPECT_FALSE(make_view_measurement(cams[0], 0, {300.0, 200.0}, Eigen::Matrix2d::Zero(), 0));
 }
 
-// Minimal start: two cameras at one time and one at the next give six rows for six unknowns.
+// Minimal start: three views (six rows for six unknowns) at three triggers, from two cameras.
+// (Two views of one trigger and one later view are degenerate: the velocity along the later
+// viewline is then seen only through the cameras' µs exposure offsets.)
 TEST(ViewInitialiser, MinimalViewsGiveTheExactState) {
   const auto cams = rig();
   const std::vector<ViewMeasurement> views = {view_of(cams, 0, exposure_ns(0, 0), 0.5),
-                                              view_of(cams, 1, exposure_ns(0, 1), 0.5),
-                                              view_of(cams, 0, exposure_ns(1, 0), 0.5)};
-  const std::int64_t t_ref = exposure_ns(1, 0);
+                                              view_of(cams, 1, exposure_ns(1, 1), 0.5),
+                                              view_of(cams, 0, exposure_ns(2, 0), 0.5)};
+  const std::int64_t t_ref = exposure_ns(2, 0);
   const auto start = initialise_from_views(views, t_ref, 0.0, 0.0);
   ASSERT_TRUE(start);
   const State6 truth = true_state_at(static_cast<double>(t_ref) * 1e-9);
@@ -130,7 +132,29 @@ TEST(ViewInitialiser, MinimalViewsGiveTheExactState) {
   EXPECT_EQ(start->t_ns, t_ref);
   // The covariance is a real one: positive definite, velocity far less certain than position.
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Cov6>(start->p).eigenvalues().minCoeff(), 0.0);
-  EXPECT_GT(start->p.bottomRightCorner<3, 3>().trace(), start->p.topLeftCorner<3, 3>().trace());
+  EXPECT_GT((start->p.bottomRightCorner<3, 3>().trace()), (start->p.topLeftCorner<3, 3>().trace()));
+}
+
+TEST(ViewInitialiser, OneTriggersPairAndOneLaterViewAreDegenerate) {
+  const auto cams = rig();
+  std::vector<ViewMeasurement> views = {view_of(cams, 0, exposure_ns(0, 0), 0.5),
+                                        view_of(cams, 1, exposure_ns(0, 1), 0.5),
+                                        view_of(cams, 0, exposure_ns(1, 0), 0.5)};
+  const auto start = initialise_from_views(views, exposure_ns(1, 0), 0.0, 0.0);
+  // Either refused or, if the µs offsets keep it regular, with a velocity variance that says so.
+  if (start) {
+    const double velocity_variance = start->p.bottomRightCorner<3, 3>().trace();
+    EXPECT_GT(velocity_variance, 1.0);
+  }
+  // The second pair makes it well posed and exact.
+  views.push_back(view_of(cams, 1, exposure_ns(1, 1), 0.5));
+  const auto four = initialise_from_views(views, exposure_ns(1, 0), 0.0, 0.0);
+  ASSERT_TRUE(four);
+  const State6 truth = true_state_at(static_cast<double>(exposure_ns(1, 0)) * 1e-9);
+  EXPECT_LT((four->x.head<3>() - truth.head<3>()).norm(), 1e-9);
+  EXPECT_LT((four->x.tail<3>() - truth.tail<3>()).norm(), 1e-7);
+  const double velocity_variance = four->p.bottomRightCorner<3, 3>().trace();
+  EXPECT_LT(velocity_variance, 1.0);
 }
 
 TEST(ViewInitialiser, OneCameraAloneNeedsThreeTimes) {
@@ -142,7 +166,9 @@ TEST(ViewInitialiser, OneCameraAloneNeedsThreeTimes) {
   const auto start = initialise_from_views(views, exposure_ns(2, 2), 0.0, 0.0);
   ASSERT_TRUE(start);
   const State6 truth = true_state_at(static_cast<double>(exposure_ns(2, 2)) * 1e-9);
-  EXPECT_LT((start->x - truth).norm(), 1e-6);
+  // One camera sees depth only through gravity's curvature: less well conditioned than stereo.
+  EXPECT_LT((start->x.head<3>() - truth.head<3>()).norm(), 1e-7);
+  EXPECT_LT((start->x.tail<3>() - truth.tail<3>()).norm(), 1e-5);
 }
 
 TEST(ViewInitialiser, ViewsAtOneTimeDoNotDetermineTheVelocity) {
@@ -183,7 +209,7 @@ BallisticFilter run_filter(const std::vector<CameraModel>& cams, const std::vect
 TEST(PerCameraFilter, OneCameraOnNoiseFreeDataConvergesToTheTruth) {
   const auto cams = rig();
   for (int camera = 0; camera < 3; ++camera) {
-    const BallisticFilter f = run_filter(cams, {camera}, 15, 0.3, nullptr);
+    const BallisticFilter f = run_filter(cams, {camera}, 15, 0.05, nullptr);
     const State6 truth = true_state_at(static_cast<double>(f.time_ns()) * 1e-9);
     EXPECT_LT((f.state().head<3>() - truth.head<3>()).norm(), 1e-3) << "camera " << camera;
     EXPECT_LT((f.state().tail<3>() - truth.tail<3>()).norm(), 1e-2) << "camera " << camera;

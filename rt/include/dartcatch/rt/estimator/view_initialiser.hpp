@@ -13,6 +13,9 @@
 
 namespace dartcatch::rt {
 
+// Views spanning less time than this (e.g. the exposures of one trigger) give no start.
+inline constexpr std::int64_t kMinViewSpanNs = 1'000'000;
+
 struct InitialState {
   State6 x = State6::Zero();
   Cov6 p = Cov6::Zero();
@@ -23,7 +26,7 @@ struct InitialState {
 // normalised-coordinate covariance alone (depth unknown), the second by view_noise() at the
 // first pass's positions. The velocity covariance gets the process noise of the span, q·T/3
 // per axis (as the two-point start). nullopt when the views do not determine the state (fewer
-// than 6 independent rows, e.g. all at one time) or the solution lies behind a camera.
+// than 6 independent rows, or all within kMinViewSpanNs) or the solution lies behind a camera.
 std::optional<InitialState> initialise_from_views(std::span<const ViewMeasurement> views, std::int64_t t_ref_ns,
                                                   double floor_m, double q);
 
