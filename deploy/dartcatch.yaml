@@ -109,19 +109,27 @@ detector:
 tracker:
   priority: 70
   cpus: []
-  model: viewline-midpoint        # viewline-midpoint (Approach 1) | per-camera (Approach 2)
+  model: per-camera               # per-camera (Approach 2) | viewline-midpoint (Approach 1)
   max_gap_m: 0.02                 # viewlines further apart saw different things
   volume_min: [-1.5, -1.5, 0.02]  # working volume (m); triangulations outside are not darts
   volume_max: [1.5, 2, 3.5]
   accel_noise_q: 0.03             # white acceleration noise density, m^2/s^3
   gate_chi2: 16.266               # measurement gate (chi-square, 3 dof)
-  view_gate_chi2: 13.816          # per-camera model: gate per camera (chi-square, 2 dof)
+  view_gate_chi2: 28              # per-camera model: gate per camera (chi-square, 2 dof)
   max_silence_ms: 100             # drop a trajectory this long without a measurement
   init_speed_min: 2               # m/s, plausible speeds for a two-point start
   init_speed_max: 20
   min_approach_speed: 0.5         # m/s toward the board for a hit prediction
   measurement_floor_m: 0.01       # sigma added to every triangulated position
   tip_lead_m: 0.14                # the tip leads the tracked flight by this much
+  # Per-camera model only (docs/estimator.md): its process noise and the floor each trajectory
+  # learns from its innovations (starting at measurement_floor_m).
+  view_accel_noise_q: 0.002       # white acceleration noise density, m^2/s^3
+  floor_adapt_gain: 0.2           # weight of each view's innovation in the learnt floor
+  floor_settle_steps: 3           # measurements before the floor is learnt
+  floor_min_m: 0.0005             # the learnt floor stays within [min, max], m
+  floor_max_m: 0.05
+  tip_wobble_ratio: 0.65          # tip swing per unit of flight swing (adds to the hit covariance)
 
 # The capture thread (one per camera).
 capture:

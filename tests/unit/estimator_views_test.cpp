@@ -249,7 +249,9 @@ TEST(PerCameraManager, TracksAThrowAndKeepsUpdatingWithoutThePartner) {
   const auto cams = rig();
   TrackerConfig config;
   config.measurement_floor_m = 0.0;
-  config.accel_noise_q = 1e-9;
+  config.view_accel_noise_q = 1e-9;
+  config.floor_min_m = 0.0;
+  config.tip_wobble_ratio = 0.0;
   config.tip_lead_m = 0.0;
   TrajectoryManager manager(config);
   int predictions = 0;

@@ -19,9 +19,21 @@ int run_replay(Args args) {
   parser.option("predictions", &predictions, "CSV file to write (required)");
   parser.option("model", &model, "measurement model: viewline-midpoint (Approach 1) or per-camera (Approach 2)");
   parser.option("max-gap", &config.stereo.max_gap_m, "viewline gap above which a stereo pair is rejected, m");
-  parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3");
+  parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3 (viewline-midpoint model)");
   parser.option("measurement-floor", &config.stereo.tracker.measurement_floor_m,
-                "sigma added to every 3D measurement, m");
+                "sigma added to every 3D measurement, m (per-camera model: the learnt floor's start)");
+  parser.option("floor-adapt-gain", &config.stereo.tracker.floor_adapt_gain,
+                "per-camera model: gain of the learnt floor per view (0: fixed floor)");
+  parser.option("view-accel-noise", &config.stereo.tracker.view_accel_noise_q,
+                "per-camera model: filter process noise density q, m^2/s^3");
+  parser.option("view-gate", &config.stereo.tracker.view_gate_chi2,
+                "per-camera model: gate on one camera's constraints (chi-square, 2 dof)");
+  parser.option("floor-settle", &config.stereo.tracker.floor_settle_steps,
+                "per-camera model: measurements before the floor is learnt");
+  parser.option("floor-min", &config.stereo.tracker.floor_min_m, "per-camera model: smallest learnt floor, m");
+  parser.option("floor-max", &config.stereo.tracker.floor_max_m, "per-camera model: largest learnt floor, m");
+  parser.option("tip-wobble-ratio", &config.stereo.tracker.tip_wobble_ratio,
+                "per-camera model: the tip's swing per unit of the flight's (adds to the hit covariance)");
   add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
   if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;

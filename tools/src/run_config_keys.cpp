@@ -577,6 +577,12 @@ void build_specs() {
   real("tracker.measurement_floor_m", FIELD(pipeline.stereo.tracker.measurement_floor_m),
        closed(0.0, 1.0));
   real("tracker.tip_lead_m", FIELD(pipeline.stereo.tracker.tip_lead_m), closed(0.0, 1.0));
+  real("tracker.view_accel_noise_q", FIELD(pipeline.stereo.tracker.view_accel_noise_q), positive(1000.0));
+  real("tracker.floor_adapt_gain", FIELD(pipeline.stereo.tracker.floor_adapt_gain), closed(0.0, 1.0));
+  integer("tracker.floor_settle_steps", FIELD(pipeline.stereo.tracker.floor_settle_steps), 0, 1000);
+  real("tracker.floor_min_m", FIELD(pipeline.stereo.tracker.floor_min_m), closed(0.0, 1.0));
+  real("tracker.floor_max_m", FIELD(pipeline.stereo.tracker.floor_max_m), closed(0.0, 1.0));
+  real("tracker.tip_wobble_ratio", FIELD(pipeline.stereo.tracker.tip_wobble_ratio), closed(0.0, 10.0));
 
   thread("capture", FIELD(pipeline.capture));
 
@@ -654,6 +660,11 @@ std::optional<Problem> cross_key_problem(const RunConfig& c) {
                                                   "; workers count from 0)"};
   }
   const auto& t = c.pipeline.stereo.tracker;
+  if (t.floor_min_m > t.floor_max_m) {
+    return Problem{{"tracker.floor_min_m", "tracker.floor_max_m"},
+                   "tracker.floor_min_m (" + shortest(t.floor_min_m) + ") must not exceed tracker.floor_max_m (" +
+                       shortest(t.floor_max_m) + ")"};
+  }
   if (t.init_speed_min > t.init_speed_max) {
     return Problem{{"tracker.init_speed_min", "tracker.init_speed_max"},
                    "tracker.init_speed_min (" + shortest(t.init_speed_min) +

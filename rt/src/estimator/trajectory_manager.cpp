@@ -227,6 +227,8 @@ void TrajectoryManager::start_tentative(std::int64_t step_ns, const Measurement3
   p.topLeftCorner<3, 3>() = m.covariance;
   t.filter = BallisticFilter(x, p, m.t_ns, config_.accel_noise_q);
   t.last_update_ns = step_ns;
+  t.floor_var = 0.0;
+  t.hit_extra_var = 0.0;
   ++started_;
 }
 
@@ -236,11 +238,12 @@ std::size_t TrajectoryManager::make_predictions(const std::array<bool, kMaxTraje
   for (std::size_t s = 0; s < count_; ++s) {
     const Trajectory& t = trajectories_[s];
     if (drop[s] || !updated[s] || !t.initialised) continue;
-    const auto hit = predict_hit(t.filter.state(), t.filter.covariance(), t.filter.time_ns(),
-                                 config_.accel_noise_q, config_.min_approach_speed);
+    const auto hit = predict_hit(t.filter.state(), t.filter.covariance(), t.filter.time_ns(), t.filter.q(),
+                                 config_.min_approach_speed);
     if (!hit) continue;
     TrackPrediction& out = predictions_[predictions++];
     out = {t.id, t.measurements, *hit};
+    out.hit.covariance.diagonal().array() += t.hit_extra_var;
     const double speed = hit->velocity.norm();
     if (speed > 0.0) out.hit.t_impact_ns -= static_cast<std::int64_t>(std::llround(config_.tip_lead_m / speed * 1e9));
   }

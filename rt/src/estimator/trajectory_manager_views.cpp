@@ -2,6 +2,7 @@
 // detection updates a trajectory on its own, through its two plane constraints, at that
 // camera's exposure time. docs/estimator.md, section 8.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
@@ -17,7 +18,7 @@ static_assert(kMaxViewsPerStep <= 32, "ViewBits holds one bit per view");
 ViewBits bit(int view) { return ViewBits{1} << static_cast<unsigned>(view); }
 }  // namespace
 
-int TrajectoryManager::nearest_view_in_gate(const BallisticFilter& filter,
+int TrajectoryManager::nearest_view_in_gate(const BallisticFilter& filter, double floor_m,
                                             std::span<const ViewMeasurement> group) const {
   int best = -1;
   double best_d2 = config_.view_gate_chi2;
@@ -26,7 +27,7 @@ int TrajectoryManager::nearest_view_in_gate(const BallisticFilter& filter,
     predicted.predict_to(group[i].t_ns);
     const Eigen::Vector3d p = predicted.state().head<3>();
     const double d2 =
-        predicted.mahalanobis2(group[i].h, group[i].b, view_noise(group[i], p, config_.measurement_floor_m));
+        predicted.mahalanobis2(group[i].h, group[i].b, view_noise(group[i], p, floor_m));
     if (d2 < best_d2) {
       best_d2 = d2;
       best = static_cast<int>(i);
@@ -35,20 +36,47 @@ int TrajectoryManager::nearest_view_in_gate(const BallisticFilter& filter,
   return best;
 }
 
+void TrajectoryManager::update_with_view(Trajectory& t, const ViewMeasurement& m) const {
+  t.filter.predict_to(m.t_ns);
+  const Eigen::Vector3d p = t.filter.state().head<3>();
+  // Covariance matching: E[r rᵀ] = h P hᵀ + pixel noise + floor²·h hᵀ for the innovation r, so
+  // (|r|² − tr(h P hᵀ + pixel noise)) / tr(h hᵀ) is an unbiased sample of floor².
+  const Eigen::Vector2d r = view_residual(m, p);
+  const Eigen::Matrix2d predicted = m.h * t.filter.covariance().topLeftCorner<3, 3>() * m.h.transpose() +
+                                    view_noise(m, p, 0.0);
+  const double sample = (r.squaredNorm() - predicted.trace()) / (m.h * m.h.transpose()).trace();
+  t.filter.update(m.h, m.b, view_noise(m, p, std::sqrt(t.floor_var)));
+  if (t.measurements < config_.floor_settle_steps) return;
+  const double g = config_.floor_adapt_gain;
+  const double lo = config_.floor_min_m * config_.floor_min_m;
+  const double hi = config_.floor_max_m * config_.floor_max_m;
+  t.floor_var = std::clamp((1.0 - g) * t.floor_var + g * sample, lo, hi);
+  t.hit_extra_var = config_.tip_wobble_ratio * config_.tip_wobble_ratio * t.floor_var;
+}
+
 void TrajectoryManager::initialise_from_seed(Trajectory& tentative, const SeedPoint& second,
                                              std::span<const ViewMeasurement> views) const {
   const std::array<ViewMeasurement, 4> four = {tentative.first_views[0], tentative.first_views[1],
                                                views[static_cast<std::size_t>(second.view_a)],
                                                views[static_cast<std::size_t>(second.view_b)]};
   const auto start =
-      initialise_from_views(four, second.point.t_ns, config_.measurement_floor_m, config_.accel_noise_q);
+      initialise_from_views(four, second.point.t_ns, config_.measurement_floor_m, config_.view_accel_noise_q);
   if (!start) {
     initialise(tentative, second.point);
+    const BallisticFilter& f = tentative.filter;
+    tentative.filter = BallisticFilter(f.state(), f.covariance(), f.time_ns(), config_.view_accel_noise_q);
     return;
   }
-  tentative.filter = BallisticFilter(start->x, start->p, start->t_ns, config_.accel_noise_q);
+  tentative.filter = BallisticFilter(start->x, start->p, start->t_ns, config_.view_accel_noise_q);
   tentative.initialised = true;
 }
+
+namespace {
+void start_floor(double floor_m, double ratio, double& floor_var, double& hit_extra_var) {
+  floor_var = floor_m * floor_m;
+  hit_extra_var = ratio * ratio * floor_var;
+}
+}  // namespace
 
 std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t step_ns,
                                                                  std::span<const ViewMeasurement> all_views,
@@ -90,12 +118,10 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
     for (std::size_t begin = 0; begin < n_views;) {
       std::size_t end = begin + 1;
       while (end < n_views && views[end].camera == views[begin].camera) ++end;
-      const int local = nearest_view_in_gate(t.filter, views.subspan(begin, end - begin));
+      const int local = nearest_view_in_gate(t.filter, std::sqrt(t.floor_var), views.subspan(begin, end - begin));
       if (local >= 0) {
         const int index = static_cast<int>(begin) + local;
-        const ViewMeasurement& m = views[static_cast<std::size_t>(index)];
-        t.filter.predict_to(m.t_ns);
-        t.filter.update(m.h, m.b, view_noise(m, t.filter.state().head<3>(), config_.measurement_floor_m));
+        update_with_view(t, views[static_cast<std::size_t>(index)]);
         took[s] |= bit(index);
       }
       begin = end;
@@ -117,6 +143,7 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
     if (best < 0) continue;
     const SeedPoint& seed = seeds[static_cast<std::size_t>(best)];
     initialise_from_seed(t, seed, views);
+    start_floor(config_.measurement_floor_m, config_.tip_wobble_ratio, t.floor_var, t.hit_extra_var);
     ++t.measurements;
     t.last_update_ns = step_ns;
     took[s] = bit(seed.view_a) | bit(seed.view_b);
@@ -135,6 +162,7 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
     start_tentative(step_ns, seed.point, slot);
     Trajectory& t = trajectories_[slot];
     t.first_views = {views[static_cast<std::size_t>(seed.view_a)], views[static_cast<std::size_t>(seed.view_b)]};
+    start_floor(config_.measurement_floor_m, config_.tip_wobble_ratio, t.floor_var, t.hit_extra_var);
     took[slot] = 0;  // new, not updated: it has no velocity to predict with
   }
 

@@ -28,7 +28,8 @@ std::string_view measurement_model_name(MeasurementModel model);
 inline constexpr std::string_view kMeasurementModelChoices = "viewline-midpoint, per-camera";
 
 struct StereoConfig {
-  MeasurementModel model = MeasurementModel::viewline_midpoint;
+  // Per camera by default: better on every scene of docs/estimator.md, section 9.
+  MeasurementModel model = MeasurementModel::per_camera;
   double max_gap_m = 0.02;  // viewlines further apart than this saw different things
   // Working volume in front of the board; triangulations outside are not darts.
   Eigen::Vector3d volume_min{-1.5, -1.5, 0.02};

@@ -32,7 +32,13 @@ struct SeedPoint {
 struct TrackerConfig {
   double accel_noise_q = 0.03;         // m²/s³, white acceleration noise density (tuned: docs/estimator.md)
   double gate_chi2 = kGateChi2Dof3;
-  double view_gate_chi2 = kGateChi2Dof2;  // per-camera model: gate on one camera's two constraints
+  // Per-camera model: gate on one camera's two constraints. Wider than a χ² quantile (28 is
+  // 99.9999 % for 2 dof): a swinging flight's excursion runs ahead of the learnt floor, and a
+  // tighter gate breaks wobbling tracks (docs/estimator.md, section 9).
+  double view_gate_chi2 = 28.0;
+  // Per-camera model: its own process noise. The learnt floor takes the flight's swing, so the
+  // random walk of velocity only has to cover what is left (tuned: docs/estimator.md).
+  double view_accel_noise_q = 0.002;
   std::int64_t max_silence_ns = 100'000'000;  // drop a trajectory this long without a measurement
   double init_speed_min = 2.0;         // m/s, plausible dart speeds for a two-point start
   double init_speed_max = 20.0;
@@ -45,6 +51,18 @@ struct TrackerConfig {
   // path meets the board where the tip's does (to ~1 mm), but later by lead / speed, so the
   // predicted time of impact is moved earlier by that.
   double tip_lead_m = 0.14;
+  // Per-camera model: each trajectory learns its own floor from its innovations (covariance
+  // matching, docs/estimator.md section 8), starting at measurement_floor_m, an exponential
+  // average with this gain per view, kept within [floor_min_m, floor_max_m]. A steady dart's
+  // floor shrinks, a wobbling one's grows, so both report honest uncertainty.
+  double floor_adapt_gain = 0.2;
+  int floor_settle_steps = 3;  // no learning before this many measurements: the start's P dominates
+  double floor_min_m = 0.0005;
+  double floor_max_m = 0.05;
+  // Per-camera model: the tip swings about the centre of mass's path by this fraction of the
+  // flight's swing (their distances from the centre of mass: 55 / 85 mm for the simulator's
+  // dart); the learnt floor times this is added to the hit covariance on each axis.
+  double tip_wobble_ratio = 0.65;
 };
 
 inline constexpr std::size_t kMaxTrajectories = 16;
@@ -100,6 +118,8 @@ class TrajectoryManager {
     std::array<ViewMeasurement, 2> first_views{};  // per-camera model: the views of that point
     BallisticFilter filter{};
     std::int64_t last_update_ns = 0;
+    double floor_var = 0.0;  // per-camera model: the learnt floor, m²
+    double hit_extra_var = 0.0;  // per-camera model: the tip's swing, added to the hit covariance
   };
 
   // One step's bookkeeping per slot: the index of the measurement the slot took, or -1.
@@ -114,7 +134,10 @@ class TrajectoryManager {
   // the two-point start if they do not determine the state.
   void initialise_from_seed(Trajectory& tentative, const SeedPoint& second,
                             std::span<const ViewMeasurement> views) const;
-  int nearest_view_in_gate(const BallisticFilter& filter, std::span<const ViewMeasurement> group) const;
+  int nearest_view_in_gate(const BallisticFilter& filter, double floor_m,
+                           std::span<const ViewMeasurement> group) const;
+  // Updates a trajectory with one view and adapts its floor from the innovation.
+  void update_with_view(Trajectory& t, const ViewMeasurement& m) const;
   // Starts a tentative trajectory at a point nobody took (both models).
   void start_tentative(std::int64_t step_ns, const Measurement3d& m, std::size_t slot);
   std::size_t make_predictions(const std::array<bool, kMaxTrajectories>& updated,
