@@ -56,6 +56,26 @@ TEST_F(Pipeline, FriendlySceneMeetsTheAccuracyGoals) {
   EXPECT_LE(s.last_error_cm.median, 1.0);
   EXPECT_LE(s.last_error_cm.p90, 2.0);
   EXPECT_GE(s.first_lead_ms.median, 150.0);
+  // The default (per-camera) model's reported uncertainty is honest (issue 10): mean NEES of
+  // the last estimate near 2, and not the 100 % inside the 1σ ellipse of an inflated one.
+  EXPECT_GE(s.mean_last_nees, 1.5);
+  EXPECT_LE(s.mean_last_nees, 2.5);
+  EXPECT_GE(s.inside_1sigma, 0.30);
+  EXPECT_LE(s.inside_1sigma, 0.50);
+}
+
+// The paper's Approach 1 stays available and keeps its figures.
+TEST_F(Pipeline, ViewlineMidpointModelStillMeetsTheAccuracyGoals) {
+  ASSERT_TRUE(written_);
+  tools::PipelineConfig config;
+  config.stereo.model = rt::MeasurementModel::viewline_midpoint;
+  const auto result = tools::replay_recording(dir_->path, config);
+  ASSERT_TRUE(result) << result.error().message;
+  const tools::Evaluation ev = tools::evaluate(result->impacts, result->predictions);
+  std::printf("%s", tools::format_evaluation_table(ev).c_str());
+  EXPECT_EQ(ev.summary.tracked, 50);
+  EXPECT_LE(ev.summary.last_error_cm.median, 1.0);
+  EXPECT_LE(ev.summary.last_error_cm.p90, 2.0);
 }
 
 // The fast detector replaced the reference in replay: the predictions, and so every accuracy
