@@ -333,6 +333,23 @@ void detector_implementation() {
   add(std::move(spec));
 }
 
+void measurement_model() {
+  const std::string name = "tracker.model";
+  KeySpec spec;
+  spec.name = name;
+  spec.check = [](const RunConfig&) -> Message { return std::nullopt; };
+  spec.read = [name](const YamlNode& node, RunConfig& c) -> Message {
+    const auto parsed = node.kind == YamlNode::Kind::scalar ? rt::parse_measurement_model(node.scalar) : std::nullopt;
+    if (!parsed) return type_error(name, "one of " + std::string(rt::kMeasurementModelChoices), node);
+    c.pipeline.stereo.model = *parsed;
+    return std::nullopt;
+  };
+  spec.write = [](const RunConfig& c) -> Message {
+    return std::string(rt::measurement_model_name(c.pipeline.stereo.model));
+  };
+  add(std::move(spec));
+}
+
 void candidate_position() {
   const std::string name = "detector.position";
   KeySpec spec;
@@ -551,11 +568,13 @@ void build_specs() {
   real("detector.base_sigma_px", FIELD(pipeline.detector.base_sigma_px), closed(0.0, 10.0));
 
   thread("tracker", FIELD(pipeline.tracker));
+  measurement_model();
   real("tracker.max_gap_m", FIELD(pipeline.stereo.max_gap_m), positive(1.0));
   vector3("tracker.volume_min", FIELD(pipeline.stereo.volume_min), closed(-10.0, 10.0));
   vector3("tracker.volume_max", FIELD(pipeline.stereo.volume_max), closed(-10.0, 10.0));
   real("tracker.accel_noise_q", FIELD(pipeline.stereo.tracker.accel_noise_q), positive(1000.0));
   real("tracker.gate_chi2", FIELD(pipeline.stereo.tracker.gate_chi2), positive(1000.0));
+  real("tracker.view_gate_chi2", FIELD(pipeline.stereo.tracker.view_gate_chi2), positive(1000.0));
   milliseconds("tracker.max_silence_ms", FIELD(pipeline.stereo.tracker.max_silence_ns),
                positive(10000.0));
   real("tracker.init_speed_min", FIELD(pipeline.stereo.tracker.init_speed_min), positive(100.0));
@@ -565,6 +584,12 @@ void build_specs() {
   real("tracker.measurement_floor_m", FIELD(pipeline.stereo.tracker.measurement_floor_m),
        closed(0.0, 1.0));
   real("tracker.tip_lead_m", FIELD(pipeline.stereo.tracker.tip_lead_m), closed(0.0, 1.0));
+  real("tracker.view_accel_noise_q", FIELD(pipeline.stereo.tracker.view_accel_noise_q), positive(1000.0));
+  real("tracker.floor_adapt_gain", FIELD(pipeline.stereo.tracker.floor_adapt_gain), closed(0.0, 1.0));
+  integer("tracker.floor_settle_steps", FIELD(pipeline.stereo.tracker.floor_settle_steps), 0, 1000);
+  real("tracker.floor_min_m", FIELD(pipeline.stereo.tracker.floor_min_m), closed(0.0, 1.0));
+  real("tracker.floor_max_m", FIELD(pipeline.stereo.tracker.floor_max_m), closed(0.0, 1.0));
+  real("tracker.tip_wobble_ratio", FIELD(pipeline.stereo.tracker.tip_wobble_ratio), closed(0.0, 10.0));
 
   thread("capture", FIELD(pipeline.capture));
 
@@ -642,6 +667,11 @@ std::optional<Problem> cross_key_problem(const RunConfig& c) {
                                                   "; workers count from 0)"};
   }
   const auto& t = c.pipeline.stereo.tracker;
+  if (t.floor_min_m > t.floor_max_m) {
+    return Problem{{"tracker.floor_min_m", "tracker.floor_max_m"},
+                   "tracker.floor_min_m (" + shortest(t.floor_min_m) + ") must not exceed tracker.floor_max_m (" +
+                       shortest(t.floor_max_m) + ")"};
+  }
   if (t.init_speed_min > t.init_speed_max) {
     return Problem{{"tracker.init_speed_min", "tracker.init_speed_max"},
                    "tracker.init_speed_min (" + shortest(t.init_speed_min) +
