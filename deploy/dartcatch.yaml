@@ -91,6 +91,17 @@ trigger:
   thread:
     priority: 60
     cpus: []
+  source: "sim"                   # sim | gpio | usb (gpio/usb: a hardware source pulses cameras: aravis at sim.fps)
+  pulse_width_us: 100             # the hardware source's pulse width
+  gpio:                           # trigger.source gpio (libgpiod): dartcatch trigger list shows chips and lines
+    chip: ""                      # gpiochip0, /dev/gpiochip0 or the chip's label
+    output_line: ""               # name or offset of the line wired to every camera's trigger input
+    input_line: ""                # "" or an input wired to the output: the kernel's edge timestamps
+    priority: 0                   # SCHED_FIFO priority of the pulse thread dc-gpio-trig
+  usb:                            # trigger.source usb: the USB trigger controller (docs/trigger-usb-protocol.md)
+    vid_pid: "1209:0001"
+    serial: ""                    # "" : the only one present
+    ping_rate_hz: 10              # clock-sync exchanges per second
 
 # Detector workers: which implementation, how many threads, where, and the colour thresholds.
 detector:

@@ -227,7 +227,13 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"detector:\n  worker2_cpus: [1]\n", 2,
                   "detector.worker2_cpus: there is no such worker (detector.workers is 2; workers count from 0)"},
         RangeCase{"sim:\n  fps: 1000\n  exposure_ns: 1000000\n", 3,
-                  "sim.exposure_ns (1000000) must be shorter than the frame period at sim.fps 1000 (1000000 ns)"}));
+                  "sim.exposure_ns (1000000) must be shorter than the frame period at sim.fps 1000 (1000000 ns)"},
+        RangeCase{"trigger:\n  source: laser\n", 2, "trigger.source: must be one of sim, gpio, usb; got 'laser'"},
+        RangeCase{"trigger:\n  usb:\n    vid_pid: 1209\n", 3, "trigger.usb.vid_pid: must be VID:PID in hex (1209:0001), got '1209'"},
+        RangeCase{"trigger:\n  source: gpio\n", 2,
+                  "trigger.source gpio needs cameras: aravis (real cameras on the hardware line); cameras: sim expose on the simulated line (trigger.source: sim)"},
+        RangeCase{"cameras: aravis\ntrigger:\n  source: gpio\n  gpio:\n    chip: gpiochip0\n", 5,
+                  "trigger.source gpio needs trigger.gpio.chip and trigger.gpio.output_line (dartcatch trigger list shows them)"}));
 
 TEST_F(RunConfigFile, UnknownCameraBackendNamesTheThreeThereAre) {
   const std::string error = error_of("cameras: usb\n");

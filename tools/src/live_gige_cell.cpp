@@ -1,12 +1,14 @@
 #include "live_gige_cell.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <utility>
 
 #include "dartcatch/drivers/aravis/private_network.hpp"
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/realtime.hpp"
+#include "trigger_sources.hpp"
 
 namespace dartcatch::tools {
 
@@ -37,6 +39,26 @@ Result<std::unique_ptr<LiveGigeCell>> LiveGigeCell::create(const RunConfig& conf
   c.clock_ = std::make_unique<sim::TriggerClock>(c.scene_, c.epoch_ns_);
   c.timeline_ = std::make_unique<sim::ClockTimeline>(*c.clock_);
   c.timeline_known_ = c.fake_ || a.trigger_source == "Software";
+  if (!c.fake_ && config.trigger.source != "sim") {
+    // A hardware trigger source pulses the cameras' trigger inputs; its events, drained into
+    // the log by the run's pump, number and time the frames (docs/trigger.md).
+    TriggerSourceOptions o;
+    o.source = config.trigger.source;
+    o.chip = config.trigger.gpio_chip;
+    o.output_line = config.trigger.gpio_output_line;
+    o.input_line = config.trigger.gpio_input_line;
+    o.priority = config.trigger.gpio_priority;
+    o.vid_pid = config.trigger.usb_vid_pid;
+    o.serial = config.trigger.usb_serial;
+    o.ping_rate_hz = config.trigger.usb_ping_rate_hz;
+    auto source = open_trigger_source(o);
+    if (!source) return std::unexpected(source.error());
+    c.hardware_trigger_ = std::move(*source);
+    c.hardware_log_ = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, c.clock_->period_ns());
+    c.hardware_settings_.rate_hz = c.scene_.fps;
+    c.hardware_settings_.pulse_width_ns = std::llround(config.trigger.pulse_width_us * 1e3);
+    c.timeline_known_ = true;
+  }
   c.exposure_ns_ = c.fake_ ? c.scene_.exposure_ns : static_cast<std::int64_t>(a.exposure_us * 1000.0);
 
   c.ids_ = {a.camera0, a.camera1};
@@ -72,10 +94,15 @@ Result<std::unique_ptr<LiveGigeCell>> LiveGigeCell::create(const RunConfig& conf
     k.trigger = true;
     k.trigger_source = a.trigger_source;
     k.trigger_activation = a.trigger_activation;
-    // The trigger times: the simulated line into the simulators' Line0, or the driver's own
-    // Software trigger at sim.fps. A real camera's hardware line has no timeline the host knows
-    // yet (the trigger generator is issue 8): its frames are counted by block id.
-    if (c.fake_ || a.trigger_source == "Software") k.timeline = c.timeline_.get();
+    // The trigger times: the hardware trigger source's events (trigger.source gpio/usb), the
+    // simulated line into the simulators' Line0, or the driver's own Software trigger at sim.fps.
+    // A real camera on a hardware line the host does not drive has no timeline: its frames are
+    // counted by block id.
+    if (c.hardware_log_) {
+      k.timeline = c.hardware_log_.get();
+    } else if (c.fake_ || a.trigger_source == "Software") {
+      k.timeline = c.timeline_.get();
+    }
     if (config.duration_s > 0.0) k.last_sequence = static_cast<std::int64_t>(config.duration_s * c.scene_.fps) - 1;
     k.clock = a.clock == "host_realtime" ? aravis::CameraClock::host_realtime : aravis::CameraClock::own;
     k.max_buffers = static_cast<std::uint32_t>(config.pipeline.pool_slots);
@@ -153,13 +180,17 @@ std::uint64_t LiveGigeCell::camera_frames_finished() const {
   return n;
 }
 
-std::int64_t LiveGigeCell::trigger_ns(std::int64_t seq) const { return timeline_known_ ? clock_->trigger_ns(seq) : -1; }
+std::int64_t LiveGigeCell::trigger_ns(std::int64_t seq) const {
+  if (hardware_log_) return hardware_log_->trigger_ns(seq);
+  return timeline_known_ ? clock_->trigger_ns(seq) : -1;
+}
 
 std::string LiveGigeCell::description() const {
   std::string what = fake_ ? "simulated GigE cell: 2 simulated GigE Vision cameras (127.0.0.1, 127.0.0.2, private network "
                              "namespace) serving the simulated scene"
                            : "GigE cell: 2 Aravis cameras";
-  what += ", trigger " + trigger_source_ + " at " + std::to_string(static_cast<int>(scene_.fps)) + " fps";
+  what += ", trigger " + (hardware_trigger_ ? hardware_trigger_->name() + " into " + trigger_source_ : trigger_source_) + " at " +
+          std::to_string(static_cast<int>(scene_.fps)) + " fps";
   for (std::size_t i = 0; i < cameras_.size(); ++i) {
     what += "; " + cameras_[i]->info().name + " = " + (fake_ ? fakes_[i]->device_id() : ids_[i]);
   }

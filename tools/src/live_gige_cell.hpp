@@ -42,6 +42,10 @@ class LiveGigeCell final : public LiveCell {
   // aravis-fake and Software triggers: the trigger clock's; a real camera's hardware line: -1.
   std::int64_t trigger_ns(std::int64_t seq) const override;
   std::int64_t exposure_ns() const override { return exposure_ns_; }
+  // With trigger.source gpio or usb: the hardware source and the log its events go into.
+  trigger::TriggerSource* trigger_source() override { return hardware_trigger_.get(); }
+  trigger::TriggerEventLog* trigger_log() override { return hardware_trigger_ ? hardware_log_.get() : nullptr; }
+  trigger::TriggerSettings trigger_settings() const override { return hardware_settings_; }
 
  private:
   LiveGigeCell() = default;
@@ -60,6 +64,10 @@ class LiveGigeCell final : public LiveCell {
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::TriggerClock> clock_;
   std::unique_ptr<sim::ClockTimeline> timeline_;
+  // Declared before the cameras: they read the log until they are gone.
+  std::unique_ptr<trigger::TriggerSource> hardware_trigger_;
+  std::unique_ptr<trigger::TriggerEventLog> hardware_log_;
+  trigger::TriggerSettings hardware_settings_;
   // Declared before the cameras: destroyed after them, so a camera never loses its simulator
   // while it shuts down.
   std::vector<std::unique_ptr<aravis::FakeGigeCamera>> fakes_;

@@ -549,6 +549,20 @@ void build_specs() {
   integer("can.send_buffer_bytes", FIELD(can.send_buffer_bytes), 0, 16 * 1024 * 1024);
   thread("can.thread", FIELD(can_thread));
   thread("trigger.thread", FIELD(trigger_thread));
+  text("trigger.source", FIELD(trigger.source), [](const std::string& v) { return one_of("trigger.source", v, {"sim", "gpio", "usb"}); });
+  real("trigger.pulse_width_us", FIELD(trigger.pulse_width_us), closed(0.1, 100000.0));
+  text("trigger.gpio.chip", FIELD(trigger.gpio_chip), [](const std::string&) -> Message { return std::nullopt; });
+  text("trigger.gpio.output_line", FIELD(trigger.gpio_output_line), [](const std::string&) -> Message { return std::nullopt; });
+  text("trigger.gpio.input_line", FIELD(trigger.gpio_input_line), [](const std::string&) -> Message { return std::nullopt; });
+  integer("trigger.gpio.priority", FIELD(trigger.gpio_priority), 0, 99);
+  text("trigger.usb.vid_pid", FIELD(trigger.usb_vid_pid), [](const std::string& v) -> Message {
+    unsigned vid = 0, pid = 0;
+    char tail = 0;
+    if (std::sscanf(v.c_str(), "%4x:%4x%c", &vid, &pid, &tail) == 2) return std::nullopt;
+    return "trigger.usb.vid_pid: must be VID:PID in hex (1209:0001), got '" + v + "'";
+  });
+  text("trigger.usb.serial", FIELD(trigger.usb_serial), [](const std::string&) -> Message { return std::nullopt; });
+  real("trigger.usb.ping_rate_hz", FIELD(trigger.usb_ping_rate_hz), closed(0.1, 1000.0));
 
   detector_implementation();
   integer("detector.workers", FIELD(pipeline.detector_workers), 1, kMaxWorkers);
@@ -622,6 +636,20 @@ std::span<const KeySpec> key_specs() {
 
 std::optional<Problem> cross_key_problem(const RunConfig& c) {
   const auto& scene = c.sim.scene;
+  if (c.trigger.source != "sim" && c.cameras != "aravis") {
+    return Problem{{"trigger.source", "cameras"},
+                   "trigger.source " + c.trigger.source + " needs cameras: aravis (real cameras on the hardware line); cameras: " +
+                       c.cameras + " expose on the simulated line (trigger.source: sim)"};
+  }
+  if (c.trigger.source == "gpio" && (c.trigger.gpio_chip.empty() || c.trigger.gpio_output_line.empty())) {
+    return Problem{{"trigger.gpio.chip", "trigger.gpio.output_line", "trigger.source"},
+                   "trigger.source gpio needs trigger.gpio.chip and trigger.gpio.output_line (dartcatch trigger list shows them)"};
+  }
+  if (c.trigger.pulse_width_us * 1e3 >= 1e9 / scene.fps) {
+    return Problem{{"trigger.pulse_width_us", "sim.fps"},
+                   "trigger.pulse_width_us (" + shortest(c.trigger.pulse_width_us) + ") must be shorter than the frame period at sim.fps " +
+                       shortest(scene.fps)};
+  }
   if (scene.speed_min > scene.speed_max) {
     return Problem{{"sim.speed_min", "sim.speed_max"},
                    "sim.speed_min (" + shortest(scene.speed_min) + ") must not exceed sim.speed_max (" +

@@ -70,6 +70,20 @@ struct CanRunConfig {
   int send_buffer_bytes = 0;            // SO_SNDBUF; 0 = the kernel's default
 };
 
+// The trigger line's source (docs/trigger.md). `sim`: the simulated line (simulated cameras, and
+// aravis-fake's Line0) or, with real cameras, the driver's Software trigger at sim.fps; `gpio`,
+// `usb`: a hardware source pulsing the real cameras' trigger inputs at sim.fps, whose events
+// number and time the frames.
+struct TriggerRunConfig {
+  std::string source = "sim";
+  double pulse_width_us = 100.0;
+  std::string gpio_chip, gpio_output_line, gpio_input_line;
+  int gpio_priority = 0;
+  std::string usb_vid_pid = "1209:0001";
+  std::string usb_serial;
+  double usb_ping_rate_hz = 10.0;
+};
+
 struct RunConfig {
   std::string cameras = "sim";        // "sim", "aravis" or "aravis-fake"
   std::string setpoints = "sim-robot";  // "sim-robot" (in-process simulated robot) or "can"
@@ -82,6 +96,7 @@ struct RunConfig {
   rt::ThreadPlacement can_thread{"dc-can", 0, {}};
   // Drains the trigger source into the pipeline's trigger log every 0.5 ms (docs/trigger.md).
   rt::ThreadPlacement trigger_thread{"dc-trigger", 60, {}};
+  TriggerRunConfig trigger;
   rt::LivePipelineConfig pipeline;
   double status_interval_s = 1.0;     // live status line period
 };
