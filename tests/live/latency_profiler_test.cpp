@@ -17,6 +17,7 @@
 #include "dartcatch/shm/region.hpp"
 #include "json_value.hpp"
 #include "trace_event_check.hpp"
+#include "run_command.hpp"
 
 namespace dartcatch::test {
 namespace {
@@ -28,16 +29,6 @@ std::string slurp(const fs::path& file) {
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-std::string run_command(const std::string& command, int* status) {
-  std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return "popen failed";
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
-  *status = pclose(pipe);
-  return output;
 }
 
 std::string unique_prefix(const char* tag) { return "/dctest-lat-" + std::to_string(getpid()) + "-" + tag; }

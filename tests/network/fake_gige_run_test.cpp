@@ -13,22 +13,13 @@
 #include <string>
 
 #include "dartcatch/drivers/recording.hpp"
+#include "run_command.hpp"
 
 namespace dartcatch::test {
 namespace {
 
 namespace fs = std::filesystem;
 const fs::path kSourceRoot = fs::path(__FILE__).parent_path().parent_path().parent_path();
-
-std::string run_command(const std::string& command, int* status) {
-  std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return "popen failed";
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
-  *status = pclose(pipe);
-  return output;
-}
 
 long long json_number(const std::string& json, const std::string& key) {
   std::smatch m;

@@ -6,21 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include "run_command.hpp"
 
 namespace dartcatch::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string run_command(const std::string& command, int* status) {
-  std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return "popen failed";
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
-  *status = pclose(pipe);
-  return output;
-}
 
 TEST(TriggerCommand, MonitorLogsEveryPulseOfTheSimulatedLineInOrder) {
   const fs::path log = fs::path(::testing::TempDir()) / "trigger-monitor.csv";

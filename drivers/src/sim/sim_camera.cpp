@@ -17,6 +17,7 @@
 #include "dartcatch/drivers/sim/cell.hpp"
 #include "sim/random.hpp"
 #include "dartcatch/drivers/spsc_queue.hpp"
+#include "dartcatch/drivers/monotonic_time.hpp"
 
 namespace dartcatch::sim {
 
@@ -32,25 +33,14 @@ constexpr std::int64_t kSleepSliceNs = 2'000'000;
 // tag of our own, far from the enum's small values, keeps this stream apart from theirs.
 constexpr std::uint64_t kLateStreamTag = 0x4C415445'00000001ULL;
 
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-timespec to_timespec(std::int64_t ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
-  return ts;
-}
+std::int64_t now_ns() noexcept { return dartcatch::detail::monotonic_now_ns(); }
 
 // The delivery word is a plain 32-bit futex; std::atomic<uint32_t> has the same layout.
 static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
 static_assert(std::atomic<std::uint32_t>::is_always_lock_free);
 
 void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, std::int64_t timeout_ns) {
-  const timespec rel = to_timespec(timeout_ns);
+  const timespec rel = dartcatch::detail::to_timespec(timeout_ns);
   syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, expected, &rel, nullptr, 0);
 }
 
@@ -213,7 +203,7 @@ bool SimulatedCamera::State::sleep_until(std::int64_t target_ns) {
     if (now >= target_ns) return true;
     std::int64_t wake = std::min(target_ns, now + kSleepSliceNs);
     for (const Pending& p : pending) wake = std::min(wake, p.due_ns);
-    const timespec ts = to_timespec(wake);
+    const timespec ts = dartcatch::detail::to_timespec(wake);
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
   }
 }

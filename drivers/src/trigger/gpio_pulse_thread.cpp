@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "dartcatch/drivers/trigger/gpio_pulse_schedule.hpp"
+#include "dartcatch/drivers/monotonic_time.hpp"
 #include "trigger/gpio_trigger_source.hpp"
 
 namespace dartcatch::trigger::gpio {
@@ -26,18 +27,7 @@ constexpr std::int64_t kStartLeadNs = 1'000'000;
 constexpr std::int64_t kFineSleepNs = 1'000'000;
 constexpr int kEdgesPerRead = 16;
 
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-timespec to_timespec(std::int64_t ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
-  return ts;
-}
+std::int64_t now_ns() noexcept { return dartcatch::detail::monotonic_now_ns(); }
 
 }  // namespace
 
@@ -150,13 +140,13 @@ bool GpioTriggerSource::wait_until(std::int64_t deadline_ns) {
     const std::int64_t left = deadline_ns - now;
     if (left <= kFineSleepNs) {
       if (left > 0) {
-        const timespec until = to_timespec(deadline_ns);
+        const timespec until = dartcatch::detail::to_timespec(deadline_ns);
         while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &until, nullptr) == EINTR) {
         }
       }
       return !stop_requested_.load(std::memory_order_relaxed);
     }
-    const timespec timeout = to_timespec(left - kFineSleepNs);
+    const timespec timeout = dartcatch::detail::to_timespec(left - kFineSleepNs);
     if (ppoll(fds, count, &timeout, nullptr) < 0 && errno != EINTR) {
       last_error_.store("gpio: waiting on the stop and edge-event descriptors failed");
       state_.store(TriggerState::failed);

@@ -1,4 +1,5 @@
 #include "dartcatch/drivers/trigger/replay_trigger_source.hpp"
+#include "dartcatch/drivers/monotonic_time.hpp"
 
 #include <algorithm>
 #include <ctime>
@@ -7,11 +8,7 @@ namespace dartcatch::trigger {
 
 namespace {
 
-std::int64_t now_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
+std::int64_t now_ns() noexcept { return dartcatch::detail::monotonic_now_ns(); }
 
 }  // namespace
 
