@@ -83,6 +83,8 @@ TEST(HilTriggerLog, Bursts) { replay_log("bursts-100hz.csv"); }
 TEST(HilTriggerLog, DoubleRate) { replay_log("rate-2x.csv"); }
 TEST(HilTriggerLog, FiftyMillisecondGapAndLostEvents) { replay_log("gap-50ms.csv"); }
 TEST(HilTriggerLog, RecordedFromTheSimulatedSource) { replay_log("sim-monitor-100hz.csv"); }
+TEST(HilTriggerLog, RecordedFromAGpioLineInTheKernelVm) { replay_log("gpio-monitor-100hz.csv"); }
+TEST(HilTriggerLog, RecordedFromTheUsbControllerEmulator) { replay_log("usb-monitor-200hz.csv"); }
 
 }  // namespace
 }  // namespace dartcatch

@@ -40,6 +40,8 @@ monitor_rc=$?
 echo "--- dartcatch trigger monitor --source gpio ---"
 cat /tmp/monitor.log
 rows=$(($(wc -l < /tmp/gpio-triggers.csv) - 1))
+# The whole log, for tests/data/trigger_logs (docs/trigger.md, "Trigger log").
+echo "DCVM FILE gpio-monitor-100hz.csv BEGIN"; cat /tmp/gpio-triggers.csv; echo "DCVM FILE END"
 echo 0 > "$cfg/live"
 rmdir "$cfg/bank0/line0" "$cfg/bank0" "$cfg"
 grep -q "gpio   /dev/$chip $chip" /tmp/trigger-list.log && grep -q "line 0 'trig' output\|line 0 'trig' input" /tmp/trigger-list.log &&

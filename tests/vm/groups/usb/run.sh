@@ -36,6 +36,8 @@ cat /tmp/monitor.log
 rows=$(($(wc -l < /tmp/usb-triggers.csv) - 1))
 echo "trigger log: $rows events; first and last:"
 sed -n '2p;$p' /tmp/usb-triggers.csv
+# The whole log, for tests/data/trigger_logs (docs/trigger.md, "Trigger log").
+echo "DCVM FILE usb-monitor-200hz.csv BEGIN"; cat /tmp/usb-triggers.csv; echo "DCVM FILE END"
 [ "$listed" = 1 ] && result VmUsbMonitor.ListFindsTheEmulator PASS || result VmUsbMonitor.ListFindsTheEmulator FAIL
 if [ "$monitor_rc" = 0 ] && grep -q '^trigger .*: 600 events in .* 0 out of order' /tmp/monitor.log && [ "$rows" = 600 ] &&
    grep -q 'clock sync converged' /tmp/monitor.log && grep -q ',usb,device-mapped$' /tmp/usb-triggers.csv; then
