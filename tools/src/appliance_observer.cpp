@@ -1,6 +1,7 @@
 #include "appliance_observer.hpp"
 
 #include "dartcatch/rt/pipeline/stereo_pairing.hpp"
+#include "dartcatch/shm/camera_stream_counters.hpp"
 
 namespace dartcatch::tools {
 
@@ -47,14 +48,14 @@ bool ApplianceObserver::find_more_cameras() {
 std::vector<CameraHealth> ApplianceObserver::health() const {
   std::vector<CameraHealth> out;
   for (const shm::Observer& o : segments_) {
-    const shm::CameraStreamCounters& k = o.camera_counters();
+    const camera::CameraCounters k = shm::load_stream_counters(o.camera_counters());
     const shm::SegmentCounters& s = o.counters();
     CameraHealth h;
     h.segment = o.name();
-    h.frames = k.frames.load(std::memory_order_relaxed);
-    h.incomplete = k.incomplete.load(std::memory_order_relaxed);
-    h.underruns = k.underruns.load(std::memory_order_relaxed);
-    h.sensor_drops = k.sensor_drops.load(std::memory_order_relaxed);
+    h.frames = k.frames;
+    h.incomplete = k.incomplete;
+    h.underruns = k.underruns;
+    h.sensor_drops = k.sensor_drops;
     h.published = s.published.load(std::memory_order_relaxed);
     h.pool_exhausted_drops = s.pool_exhausted_drops.load(std::memory_order_relaxed);
     h.ring_full_drops = s.ring_full_drops.load(std::memory_order_relaxed);

@@ -1,17 +1,19 @@
-#include "dartcatch/drivers/trigger/trigger_log.hpp"
 #include "run_config_keys.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <initializer_list>
-#include <cmath>
 #include <limits>
 #include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "dartcatch/drivers/trigger/trigger_log.hpp"
+#include "trigger_sources.hpp"
 
 namespace dartcatch::tools::run_config_detail {
 
@@ -556,9 +558,7 @@ void build_specs() {
   text("trigger.gpio.input_line", FIELD(trigger.gpio_input_line), [](const std::string&) -> Message { return std::nullopt; });
   integer("trigger.gpio.priority", FIELD(trigger.gpio_priority), 0, 99);
   text("trigger.usb.vid_pid", FIELD(trigger.usb_vid_pid), [](const std::string& v) -> Message {
-    unsigned vid = 0, pid = 0;
-    char tail = 0;
-    if (std::sscanf(v.c_str(), "%4x:%4x%c", &vid, &pid, &tail) == 2) return std::nullopt;
+    if (parse_vid_pid(v)) return std::nullopt;
     return "trigger.usb.vid_pid: must be VID:PID in hex (1209:0001), got '" + v + "'";
   });
   text("trigger.usb.serial", FIELD(trigger.usb_serial), [](const std::string&) -> Message { return std::nullopt; });

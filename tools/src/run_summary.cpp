@@ -59,8 +59,7 @@ std::string format_summary(const RunSummary& s) {
                 "ROI engaged %llu times, at most %d frames after a track start\n"
                 "accounting: %llu triggers processed (%llu without every camera); dropped: %llu by the cameras, "
                 "%llu without a free buffer, %llu in transport, %llu late\n"
-                "allocations on hot threads after warm-up: %s\n"
-                "latency (us)                           median       p99       max     count\n",
+                "allocations on hot threads after warm-up: %s\n",
                 s.seconds, static_cast<unsigned long long>(s.triggers), static_cast<unsigned long long>(s.frames),
                 static_cast<unsigned long long>(s.frames_dropped), static_cast<unsigned long long>(s.frames_incomplete),
                 throws_line.c_str(), 100.0 * s.roi_fraction, s.pixels_per_frame_roi,
@@ -83,8 +82,7 @@ std::string format_summary(const RunSummary& s) {
                   static_cast<unsigned long long>(k.missing_packets), static_cast<unsigned long long>(k.resent_packets),
                   static_cast<unsigned long long>(k.underrun_packets), static_cast<unsigned long long>(k.control_lost),
                   static_cast<unsigned long long>(k.reconnects));
-    const std::size_t table = out.find("latency (us)");
-    out.insert(table == std::string::npos ? out.size() : table, stream);
+    out += stream;
   }
   if (s.trigger_source) {
     char trig[300];
@@ -94,8 +92,7 @@ std::string format_summary(const RunSummary& s) {
                   static_cast<unsigned long long>(s.trigger_events_matched), static_cast<unsigned long long>(s.trigger_events_matched_late),
                   static_cast<unsigned long long>(s.triggers_without_event), static_cast<unsigned long long>(s.trigger_events_without_frames),
                   static_cast<unsigned long long>(s.trigger_time_mismatches));
-    const std::size_t table = out.find("latency (us)");
-    out.insert(table == std::string::npos ? out.size() : table, trig);
+    out += trig;
   }
   if (s.robot_over_can) {
     char can[400];
@@ -108,10 +105,9 @@ std::string format_summary(const RunSummary& s) {
                   static_cast<unsigned long long>(s.can_expired), static_cast<unsigned long long>(s.can_heartbeats), static_cast<unsigned long long>(s.can_robot_status),
                   static_cast<unsigned long long>(s.can_robot_status_rejected),
                   static_cast<unsigned long long>(s.can_error_frames), s.robot_reported_throws, s.robot_reported_catches);
-    // The latency table follows the head; put the CAN lines before it.
-    const std::size_t table = out.find("latency (us)");
-    out.insert(table == std::string::npos ? out.size() : table, can);
+    out += can;
   }
+  out += "latency (us)                           median       p99       max     count\n";
   stage_line(out, "frame complete -> worker has it", s.complete_to_worker);
   stage_line(out, "frame complete -> detection", s.complete_to_detection);
   stage_line(out, "detection -> track update", s.detection_to_track);

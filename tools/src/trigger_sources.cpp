@@ -13,12 +13,10 @@ namespace {
 
 Result<firmware_host::UsbTriggerConfig> usb_config(const TriggerSourceOptions& o) {
   firmware_host::UsbTriggerConfig c;
-  unsigned vid = 0, pid = 0;
-  char tail = 0;
-  if (std::sscanf(o.vid_pid.c_str(), "%4x:%4x%c", &vid, &pid, &tail) != 2)
-    return fail("trigger usb: --vid-pid must be VID:PID in hex (1209:0001), got '" + o.vid_pid + "'");
-  c.vendor_id = static_cast<std::uint16_t>(vid);
-  c.product_id = static_cast<std::uint16_t>(pid);
+  const auto ids = parse_vid_pid(o.vid_pid);
+  if (!ids) return fail("trigger usb: --vid-pid must be VID:PID in hex (1209:0001), got '" + o.vid_pid + "'");
+  c.vendor_id = ids->vendor_id;
+  c.product_id = ids->product_id;
   c.serial = o.serial;
   c.ping_rate_hz = o.ping_rate_hz;
   return c;
@@ -31,6 +29,13 @@ std::string hex4(unsigned v) {
 }
 
 }  // namespace
+
+std::optional<UsbIds> parse_vid_pid(const std::string& text) {
+  unsigned vid = 0, pid = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%4x:%4x%c", &vid, &pid, &tail) != 2) return std::nullopt;
+  return UsbIds{static_cast<std::uint16_t>(vid), static_cast<std::uint16_t>(pid)};
+}
 
 Result<std::unique_ptr<trigger::TriggerSource>> open_trigger_source(const TriggerSourceOptions& o) {
   if (o.source == "sim") {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "dartcatch/rt/pipeline/own_frame_clock.hpp"
-#include "pipeline/camera_stream_counters.hpp"
+#include "dartcatch/shm/camera_stream_counters.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -83,7 +83,7 @@ void LivePipeline::State::capture_loop(int camera_index) {
         break;
       }
     }
-    detail::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
+    shm::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
     // Absolute times: the refills keep their rate however long one took.
     next.tv_nsec += kRefillPeriodNs;
     if (next.tv_nsec >= 1'000'000'000) {
@@ -93,7 +93,7 @@ void LivePipeline::State::capture_loop(int camera_index) {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
   clock_gettime(CLOCK_MONOTONIC, &next);
-  detail::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
+  shm::store_stream_counters(camera.counters(), to_ns(next), publisher.camera_counters());
 }
 
 }  // namespace dartcatch::rt

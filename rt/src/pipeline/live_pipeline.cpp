@@ -6,7 +6,7 @@
 #include <chrono>
 #include <string>
 
-#include "pipeline/camera_stream_counters.hpp"
+#include "dartcatch/shm/camera_stream_counters.hpp"
 #include "pipeline/pipeline_state.hpp"
 
 namespace dartcatch::rt {
@@ -145,7 +145,7 @@ void LivePipeline::stop() {
 
 camera::CameraCounters LivePipeline::camera_stream_counters(std::size_t index) const {
   if (index >= state_->publishers.size()) return {};
-  return detail::load_stream_counters(state_->publishers[index].camera_counters());
+  return shm::load_stream_counters(state_->publishers[index].camera_counters());
 }
 
 PipelineCounters LivePipeline::counters() const {

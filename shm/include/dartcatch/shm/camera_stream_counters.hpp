@@ -1,15 +1,15 @@
 #pragma once
-// A camera's counters into its shm segment's CameraStreamCounters and back: the capture thread
-// writes (one writer, relaxed stores: each field is a monotonic counter on its own), any
-// process reads.
+// A camera's counters into its shm segment's CameraStreamCounters and back: the pipeline's
+// capture thread writes (one writer, relaxed stores: each field is a monotonic counter on its
+// own), any process reads (the pipeline's summary, `dartcatch latency` through shm::Observer).
 #include <atomic>
 
 #include "dartcatch/drivers/camera/camera.hpp"
 #include "dartcatch/shm/segment_layout.hpp"
 
-namespace dartcatch::rt::detail {
+namespace dartcatch::shm {
 
-inline void store_stream_counters(const camera::CameraCounters& c, std::uint64_t now_ns, shm::CameraStreamCounters& to) noexcept {
+inline void store_stream_counters(const camera::CameraCounters& c, std::uint64_t now_ns, CameraStreamCounters& to) noexcept {
   constexpr auto relaxed = std::memory_order_relaxed;
   to.frames.store(c.frames, relaxed);
   to.incomplete.store(c.incomplete, relaxed);
@@ -26,7 +26,7 @@ inline void store_stream_counters(const camera::CameraCounters& c, std::uint64_t
   to.updated_ns.store(now_ns, relaxed);
 }
 
-inline camera::CameraCounters load_stream_counters(const shm::CameraStreamCounters& from) noexcept {
+inline camera::CameraCounters load_stream_counters(const CameraStreamCounters& from) noexcept {
   constexpr auto relaxed = std::memory_order_relaxed;
   camera::CameraCounters c;
   c.frames = from.frames.load(relaxed);
@@ -44,4 +44,4 @@ inline camera::CameraCounters load_stream_counters(const shm::CameraStreamCounte
   return c;
 }
 
-}  // namespace dartcatch::rt::detail
+}  // namespace dartcatch::shm
