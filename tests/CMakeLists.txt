@@ -8,12 +8,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Where the tests find the source tree's data (support/source_tree.hpp.in says why).
+configure_file(support/source_tree.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/source_tree.hpp @ONLY)
+set(DARTCATCH_TEST_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
 foreach(label unit sim live hil network)
   file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${label}/*_test.cpp)
   foreach(src ${TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_include_directories(${name} PRIVATE support)
+    target_include_directories(${name} PRIVATE support ${DARTCATCH_TEST_GENERATED})
     target_link_libraries(${name} PRIVATE dartcatch_tools dartcatch_shm GTest::gtest_main dartcatch_warnings)
     # support/allocation_counter.hpp replaces operator new and delete together (malloc/free);
     # GCC cannot see that once it inlines them and reports a mismatch (seen at -O1 in asan).
@@ -38,7 +42,7 @@ set_tests_properties(layering PROPERTIES LABELS unit)
 # Their binaries are built here and run inside a QEMU VM with Debian's kernel by
 # tests/vm/run-vm-tests.sh, one ctest test per group (label vm; docs/kernel-vm-tests.md).
 add_executable(vm_can_test vm/can/vm_can_test.cpp)
-target_include_directories(vm_can_test PRIVATE support)
+target_include_directories(vm_can_test PRIVATE support ${DARTCATCH_TEST_GENERATED})
 target_link_libraries(vm_can_test PRIVATE dartcatch_drivers GTest::gtest_main dartcatch_warnings)
 add_test(NAME vm_can COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-vm-tests.sh --build ${CMAKE_BINARY_DIR} can)
 # Alone: the emulated VM takes a whole core, and its timings should not be squeezed further.

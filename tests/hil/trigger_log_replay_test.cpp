@@ -14,12 +14,13 @@
 #include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
 #include "dartcatch/tools/live_run.hpp"
 #include "shm_test_names.hpp"
+#include "source_tree.hpp"
 
 namespace dartcatch {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kLogs = fs::path(__FILE__).parent_path().parent_path() / "data" / "trigger_logs";
+const fs::path kLogs = dartcatch::test::source_root() / "tests" / "data" / "trigger_logs";
 
 struct LogFacts {
   std::uint64_t events = 0, pulses = 0;  // pulses: the log's sequence span (events + lost ones)

@@ -14,12 +14,13 @@
 
 #include "dartcatch/drivers/recording.hpp"
 #include "run_command.hpp"
+#include "source_tree.hpp"
 
 namespace dartcatch::test {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kSourceRoot = fs::path(__FILE__).parent_path().parent_path().parent_path();
+const fs::path kSourceRoot = dartcatch::test::source_root();
 
 long long json_number(const std::string& json, const std::string& key) {
   std::smatch m;

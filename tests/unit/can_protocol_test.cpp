@@ -12,6 +12,7 @@
 #include "dartcatch/drivers/can/protocol.hpp"
 #include "dartcatch/drivers/can/setpoint_codec.hpp"
 #include "dbc_reader.hpp"
+#include "source_tree.hpp"
 
 namespace {
 
@@ -28,7 +29,7 @@ SetpointFields decoded_setpoint(const SetpointFields& in, bool fd = false) {
 
 // The source tree, from this file's place in it (tests/unit/).
 std::string source(const std::string& relative) {
-  return (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / relative).string();
+  return (dartcatch::test::source_root() / relative).string();
 }
 
 TEST(CanCrc, StandardCheckValue) {

@@ -13,13 +13,14 @@
 #include <string>
 
 #include "dartcatch/drivers/yaml_subset.hpp"
+#include "source_tree.hpp"
 
 namespace dartcatch::tools {
 namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSourceRoot = fs::path(__FILE__).parent_path().parent_path().parent_path();
+const fs::path kSourceRoot = dartcatch::test::source_root();
 
 class RunConfigFile : public ::testing::Test {
  protected:

@@ -6,12 +6,13 @@
 #include <fstream>
 
 #include "dartcatch/drivers/trigger/trigger_log.hpp"
+#include "source_tree.hpp"
 
 namespace dartcatch::trigger {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kLogs = fs::path(__FILE__).parent_path().parent_path() / "data" / "trigger_logs";
+const fs::path kLogs = dartcatch::test::source_root() / "tests" / "data" / "trigger_logs";
 
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path file = fs::path(::testing::TempDir()) / name;

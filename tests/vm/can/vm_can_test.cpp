@@ -21,6 +21,7 @@
 #include "dartcatch/drivers/can/can_sink.hpp"
 #include "dartcatch/drivers/can/socketcan.hpp"
 #include "dbc_reader.hpp"
+#include "source_tree.hpp"
 
 namespace {
 
@@ -48,7 +49,7 @@ void make_vcan(const std::string& name) {
 
 std::string dbc_path() {
   if (const char* src = std::getenv("DCVM_SRC")) return std::string(src) + "/deploy/dartcatch.dbc";
-  return (std::filesystem::path(__FILE__).parent_path() / "../../../deploy/dartcatch.dbc").string();
+  return (dartcatch::test::source_root() / "deploy" / "dartcatch.dbc").string();
 }
 
 template <class Predicate>
