@@ -4,7 +4,15 @@
 // machine's speed: every pulse of the log exposed by every camera and each frame processed or
 // counted where it was lost; every processed trigger paired with the log's event for it at the
 // same time, the pulses whose events the log lacks counted as triggers without an event, none
-// mismatched. The latency percentiles are printed, not asserted.
+// mismatched. And the setpoints equal those of an offline replay of the same scene
+// (tools/live_replay.hpp): the run keeps what its setpoint sink was offered and, per processed
+// trigger and camera, what the tracker saw (exposure time, window read, used / incomplete /
+// missing, and the frames that came late); the same scene is rendered again by the simulated
+// cameras' renderer at those times in those windows, the unused frames marked missing or
+// incomplete, and run through the replay engine's detector -> stereo tracker -> setpoint
+// formation. Same count, same order, every field bit for bit (doubles by their bits) except the
+// hand-off's wall-clock time made_ns: the in-process sink passes setpoints on as they are, no
+// quantisation between them. The latency percentiles are printed, not asserted.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -12,6 +20,7 @@
 
 #include "dartcatch/drivers/trigger/trigger_log.hpp"
 #include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
+#include "dartcatch/tools/live_replay.hpp"
 #include "dartcatch/tools/live_run.hpp"
 #include "shm_test_names.hpp"
 
@@ -71,6 +80,32 @@ void replay_log(const std::string& name) {
     EXPECT_EQ(s.triggers_without_event, facts.pulses - facts.events);
     EXPECT_EQ(s.triggers_partial, 0u);
   }
+
+  // The live setpoints against an offline replay of the same scene.
+  const tools::LiveRunRecord& record = result->record;
+  EXPECT_EQ(record.frames_not_kept, 0u);
+  EXPECT_EQ(record.setpoints_not_kept, 0u);
+  EXPECT_EQ(record.setpoints.size(), s.setpoints);
+  const tools::LiveFrameUse use = tools::count_frame_use(record);
+  EXPECT_EQ(use.triggers, s.triggers_processed);
+  EXPECT_EQ(use.used + use.incomplete, s.frames_paired);
+  EXPECT_EQ(use.used + use.incomplete + use.missing, 2 * s.triggers_processed);
+  EXPECT_EQ(use.late, s.frames_late);
+  auto offline = tools::replay_live_run(config, record);
+  ASSERT_TRUE(offline.has_value()) << offline.error().message;
+  EXPECT_EQ(offline->counts.triggers, use.triggers);
+  EXPECT_EQ(offline->counts.frames_missing, use.missing);
+  EXPECT_EQ(offline->counts.frames_incomplete, use.incomplete);
+  EXPECT_GT(record.setpoints.size(), 0u) << "no setpoints: the comparison would prove nothing";
+  const auto difference = tools::first_setpoint_difference(record.setpoints, offline->setpoints);
+  EXPECT_FALSE(difference.has_value()) << name << ": " << difference.value_or("");
+  std::printf("HIL %s: setpoints compared: %zu live, %zu offline; %llu triggers, frames %llu used, %llu incomplete, "
+              "%llu missing, %llu late; %llu offline candidates\n",
+              name.c_str(), record.setpoints.size(), offline->setpoints.size(), static_cast<unsigned long long>(use.triggers),
+              static_cast<unsigned long long>(use.used), static_cast<unsigned long long>(use.incomplete),
+              static_cast<unsigned long long>(use.missing), static_cast<unsigned long long>(use.late),
+              static_cast<unsigned long long>(offline->counts.detections));
+
   std::printf("HIL %s: %llu pulses, %llu events; frame complete -> setpoint median %.1f us, p99 %.1f us, max %.1f us (%llu); "
               "trigger -> setpoint median %.1f us, p99 %.1f us (not asserted)\n",
               name.c_str(), static_cast<unsigned long long>(facts.pulses), static_cast<unsigned long long>(facts.events),

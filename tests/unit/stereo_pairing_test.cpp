@@ -79,10 +79,10 @@ TEST(StereoPairing, FramesArrivingOutOfOrderAreReleasedInSequenceOrder) {
 
 TEST(StereoPairing, AFrameLaterThanItsReleasedTriggerIsDroppedAndCounted) {
   StereoPairing p(2, kWait);
-  p.add(frame(9, 0), 0);
+  EXPECT_EQ(p.add(frame(9, 0), 0), PairingAdd::added);
   ASSERT_NE(p.next_due(kWait), nullptr);
   p.pop();
-  p.add(frame(9, 1), kWait + 1);  // the late partner
+  EXPECT_EQ(p.add(frame(9, 1), kWait + 1), PairingAdd::late);  // the late partner: the caller can log it
   EXPECT_EQ(p.pending(), 0);
   EXPECT_EQ(p.counters().late_frames_dropped, 1u);
 }
@@ -90,7 +90,8 @@ TEST(StereoPairing, AFrameLaterThanItsReleasedTriggerIsDroppedAndCounted) {
 TEST(StereoPairing, DuplicatesAndOverflowAreCountedNotKept) {
   StereoPairing p(2, kWait);
   p.add(frame(1, 0), 0);
-  p.add(frame(1, 0), 0);
+  EXPECT_EQ(p.add(frame(1, 0), 0), PairingAdd::duplicate);
+  EXPECT_EQ(p.add(frame(1, 7), 0), PairingAdd::ignored);
   EXPECT_EQ(p.counters().duplicates_dropped, 1u);
   for (int s = 2; s < 2 + StereoPairing::kPending; ++s) p.add(frame(s, 0), 0);
   EXPECT_EQ(p.pending(), StereoPairing::kPending);

@@ -55,11 +55,21 @@ std::vector<sim::Throw> live_cell_throws(const RunConfig& config) {
   return throws;
 }
 
+SimCellScene sim_cell_scene(const RunConfig& config) {
+  SimCellScene s;
+  s.scene = config.sim.scene;
+  s.scene.throws = throws_for_run(config);
+  s.rig = sim::default_rig(s.scene);
+  s.throws = live_cell_throws(config);
+  return s;
+}
+
 LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns, std::vector<trigger::TriggerEvent> replay_log)
-    : scene_(config.sim.scene), epoch_ns_(0) {
-  scene_.throws = throws_for_run(config);
-  rig_ = sim::default_rig(scene_);
-  throws_ = live_cell_throws(config);
+    : epoch_ns_(0) {
+  SimCellScene made = sim_cell_scene(config);
+  scene_ = made.scene;
+  rig_ = std::move(made.rig);
+  throws_ = std::move(made.throws);
   renderer_ = std::make_unique<sim::Renderer>(scene_, geometry_, rig_, throws_);
   epoch_ns_ = rt::monotonic_ns() + start_margin_ns;
   clock_ = std::make_unique<sim::TriggerClock>(scene_, epoch_ns_);
@@ -77,6 +87,7 @@ LiveSimCell::LiveSimCell(const RunConfig& config, std::int64_t start_margin_ns, 
   } else {
     trigger_source_ = std::make_unique<sim::SimTriggerSource>(*clock_);
   }
+  last_sequence_ = last_sequence;
   trigger_log_ = std::make_unique<trigger::TriggerEventLog>(kTriggerLogCapacity, timeline().period_ns());
   for (int c = 0; c < static_cast<int>(rig_.size()); ++c) {
     sim::SimCameraConfig cam;

@@ -58,6 +58,8 @@ class LiveCell {
   virtual trigger::TriggerSource* trigger_source() { return nullptr; }
   virtual trigger::TriggerEventLog* trigger_log() { return nullptr; }
   virtual trigger::TriggerSettings trigger_settings() const { return {}; }
+  // Triggers the cameras will expose on (a finite run on the simulated cell); -1: not known.
+  virtual std::int64_t planned_triggers() const { return -1; }
 };
 
 // Recent trigger events a cell's log keeps: 4 s at 250 Hz, far beyond the pairing wait.
@@ -65,6 +67,16 @@ inline constexpr std::size_t kTriggerLogCapacity = 1024;
 
 // The throws a run of this configuration gets (sim.throws, or as many as its duration holds).
 int throws_for_run(const RunConfig& config);
+
+// The simulated cell's scene for a run of `config`: its configuration (with the run's number of
+// throws), the rig and the throws. The live cell renders it; the offline replay of a live run
+// (live_replay.cpp) renders it again, with the same renderer.
+struct SimCellScene {
+  sim::SceneConfig scene;
+  std::vector<CameraCalibration> rig;
+  std::vector<sim::Throw> throws;
+};
+SimCellScene sim_cell_scene(const RunConfig& config);
 camera::CameraCounters sum_counters(const std::vector<camera::Camera*>& cameras);
 
 // A cell from the configuration's `cameras` key: "sim" or "aravis"/"aravis-fake".
@@ -103,6 +115,7 @@ class LiveSimCell final : public LiveCell {
   trigger::TriggerSource* trigger_source() override { return trigger_source_.get(); }
   trigger::TriggerEventLog* trigger_log() override { return trigger_log_.get(); }
   trigger::TriggerSettings trigger_settings() const override;
+  std::int64_t planned_triggers() const override { return last_sequence_ >= 0 ? last_sequence_ + 1 : -1; }
 
  private:
   sim::SceneConfig scene_;
@@ -110,6 +123,7 @@ class LiveSimCell final : public LiveCell {
   std::vector<CameraCalibration> rig_;
   std::vector<sim::Throw> throws_;
   std::int64_t epoch_ns_;
+  std::int64_t last_sequence_ = -1;  // the cameras' last trigger (-1: until stopped)
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::TriggerClock> clock_;
   std::vector<std::unique_ptr<sim::SimulatedCamera>> cameras_;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <thread>
 
+#include "dartcatch/drivers/setpoint/recording_sink.hpp"
 #include "dartcatch/drivers/trigger/trigger_event_log.hpp"
 #include "dartcatch/drivers/trigger/trigger_pump.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
@@ -34,6 +35,14 @@ constexpr std::int64_t kStartMarginNs = 1'500'000'000;
 // Frames lost anywhere: by the camera, for want of a free buffer, in transport, or late.
 std::uint64_t frames_dropped(const camera::CameraCounters& cams, const rt::PipelineCounters& c) {
   return cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
+}
+
+// Triggers the run's record must hold: the cell's own count for a finite run on the simulated
+// cell, else the duration at sim.fps with room for a faster trigger source; 0 for an open run.
+std::size_t record_triggers(const RunConfig& config, const LiveCell& cell) {
+  if (const std::int64_t planned = cell.planned_triggers(); planned >= 0) return static_cast<std::size_t>(planned);
+  if (config.duration_s <= 0.0) return 0;
+  return static_cast<std::size_t>(std::ceil(config.duration_s * config.sim.scene.fps * 2.0)) + 16;
 }
 
 void say(const std::function<void(const std::string&)>& to, const std::string& what) {
@@ -140,8 +149,12 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
     }
     sink = can_sink.get();
   }
+  // What the robot is told, kept for the run's record.
+  const std::size_t triggers = record_triggers(config, cell);
+  setpoint::RecordingSink recorded(*sink, triggers);
   // The trigger source's events, drained into the log the pipeline matches frames against.
   rt::LivePipelineConfig pipeline_config = config.pipeline;
+  pipeline_config.frame_log_capacity = 2 * triggers * cell.camera_count();
   std::unique_ptr<trigger::TriggerPump> trigger_pump;
   trigger::TriggerSource* trigger_source = cell.trigger_source();
   trigger::TriggerEventLog* trigger_log = cell.trigger_log();
@@ -153,7 +166,7 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
     for (const std::string& w : trigger_pump->start()) say(hooks.warning, w);
     pipeline_config.trigger_log = trigger_log;
   }
-  auto pipeline = rt::LivePipeline::create(pipeline_config, cell.cameras(), cell.camera_models(), *sink);
+  auto pipeline = rt::LivePipeline::create(pipeline_config, cell.cameras(), cell.camera_models(), recorded);
   if (!pipeline) return std::unexpected(pipeline.error());
   rt::LivePipeline& live = **pipeline;
   auto started = live.start();
@@ -211,6 +224,13 @@ Result<LiveRunResult> run_live(const RunConfig& config, const LiveRunHooks& hook
   result.summary = summarise_run(1e-9 * static_cast<double>(stopped_at - epoch), cell, live, result.outcomes,
                                  rt::hot_path::counting_enabled() && warmed_up, allocations);
   result.summary.trigger_source = trigger_pump != nullptr;
+  LiveRunRecord& record = result.record;
+  record.simulated_cell = config.cameras == "sim";
+  record.epoch_ns = epoch;
+  record.setpoints.assign(recorded.recorded().begin(), recorded.recorded().end());
+  record.setpoints_not_kept = recorded.not_kept();
+  record.frames.assign(live.frame_log().entries().begin(), live.frame_log().entries().end());
+  record.frames_not_kept = live.frame_log().overflowed();
   if (can_sink) add_can_summary(result.summary, *can_sink, cell.throws_landed_by(stopped_at));
   return result;
 }

@@ -1,11 +1,14 @@
 #include "dartcatch/tools/replay_engine.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <set>
 
 #include "dartcatch/drivers/recording.hpp"
 #include "dartcatch/rt/detector/detector.hpp"
+#include "dartcatch/rt/pipeline/detection_message.hpp"
+#include "dartcatch/rt/pipeline/setpoint_formation.hpp"
 
 namespace dartcatch::tools {
 
@@ -13,8 +16,16 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
                                       const ReplayProgress& progress) {
   auto recording = read_recording(dir);
   if (!recording) return std::unexpected(recording.error());
+  if (recording->cameras.size() < 2) return fail((dir / "recording.yaml").string() + ": replay needs at least two cameras");
   const Recording& rec = *recording;
-  if (rec.cameras.size() < 2) return fail((dir / "recording.yaml").string() + ": replay needs at least two cameras");
+  return replay_frames(
+      rec, [&](std::size_t camera, const FrameRow& row) { return load_frame(dir, rec.cameras[camera], row); }, config,
+      progress);
+}
+
+Result<ReplayResult> replay_frames(const Recording& rec, const FrameLoader& load, const PipelineConfig& config,
+                                   const ReplayProgress& progress) {
+  if (rec.cameras.size() < 2) return fail("replay needs at least two cameras, the recording has " + std::to_string(rec.cameras.size()));
 
   std::vector<CameraModel> models;
   int max_w = 0, max_h = 0;
@@ -67,17 +78,23 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
         ++counts.frames_incomplete;
         continue;
       }
-      auto image = load_frame(dir, rec.cameras[c], row);
+      auto image = load(c, row);
       if (!image) return std::unexpected(image.error());
       // One detector per camera, so its candidates stay valid until this camera's next frame.
-      const auto found = detectors[c].detect(image->view());
+      // The live pipeline passes at most kMaxCandidatesPerFrame per frame (its message holds
+      // that many; detector.max_candidates may be up to 16): the replay the same.
+      const auto all = detectors[c].detect(image->view());
+      const auto found = all.first(std::min<std::size_t>(all.size(), rt::kMaxCandidatesPerFrame));
       counts.detections += found.size();
       per_camera[c] = {found, row.t_ns + rec.exposure_ns / 2, true};
     }
-    for (const rt::TrackPrediction& p : tracker.process(trigger.t_ns, per_camera)) {
+    const auto predictions = tracker.process(trigger.t_ns, per_camera);
+    for (const rt::TrackPrediction& p : predictions) {
       result.predictions.push_back({trigger.t_ns, p.track_id, p.hit.xy.x(), p.hit.xy.y(), p.hit.covariance(0, 0),
                                     p.hit.covariance(0, 1), p.hit.covariance(1, 1), p.hit.t_impact_ns, p.measurements});
     }
+    const auto number = static_cast<std::uint32_t>(result.setpoints.size());
+    if (auto sp = rt::form_setpoint(predictions, trigger.seq, trigger.t_ns, number)) result.setpoints.push_back(*sp);
     ++done;
     if (progress) progress(done, rec.triggers.size());
   }

@@ -93,6 +93,7 @@ Result<std::unique_ptr<LivePipeline>> LivePipeline::create(const LivePipelineCon
   s.tracker = std::make_unique<StereoTracker>(s.models, config.stereo);
   s.roi = std::make_unique<RoiPredictor>(config.roi, s.models);
   s.pairing = std::make_unique<StereoPairing>(s.camera_count, config.pairing.max_wait_ns);
+  s.frame_log = std::make_unique<FrameLog>(config.frame_log_capacity);
   return std::unique_ptr<LivePipeline>(new LivePipeline(std::move(state)));
 }
 
@@ -177,6 +178,8 @@ PipelineCounters LivePipeline::counters() const {
 }
 
 const StageLatencies& LivePipeline::latencies() const { return state_->latencies; }
+
+const FrameLog& LivePipeline::frame_log() const { return *state_->frame_log; }
 
 double LivePipeline::live_complete_to_setpoint_p50_us() const { return 1e-3 * static_cast<double>(state_->live_p50_ns.load()); }
 double LivePipeline::live_complete_to_setpoint_p99_us() const { return 1e-3 * static_cast<double>(state_->live_p99_ns.load()); }

@@ -12,6 +12,8 @@
 #include "dartcatch/rt/detector/detector.hpp"
 #include "dartcatch/rt/pipeline/detection_message.hpp"
 #include "dartcatch/rt/pipeline/doorbell.hpp"
+#include "dartcatch/rt/pipeline/frame_log.hpp"
+#include "dartcatch/rt/pipeline/setpoint_formation.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/rt/pipeline/trigger_accounting.hpp"
 #include "dartcatch/rt/pipeline/roi_predictor.hpp"
@@ -87,6 +89,7 @@ struct LivePipeline::State {
   std::unique_ptr<StereoPairing> pairing;  // tracker thread
   TriggerAccounting trigger_accounting{nullptr};  // tracker thread
   StageLatencies latencies;                // tracker thread (read after stop)
+  std::unique_ptr<FrameLog> frame_log;     // tracker thread (read after stop)
   std::atomic<std::uint64_t> live_p50_ns{0}, live_p99_ns{0};
 
   AtomicCounters counters;

@@ -14,11 +14,11 @@ int StereoPairing::index_of(std::int64_t sequence) const {
   return -1;
 }
 
-void StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns) {
-  if (frame.camera < 0 || frame.camera >= cameras_) return;
+PairingAdd StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns) {
+  if (frame.camera < 0 || frame.camera >= cameras_) return PairingAdd::ignored;
   if (frame.trigger_sequence <= last_released_) {
     ++counters_.late_frames_dropped;
-    return;
+    return PairingAdd::late;
   }
   int at = index_of(frame.trigger_sequence);
   if (at < 0) {
@@ -44,11 +44,12 @@ void StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns) {
   const auto c = static_cast<std::size_t>(frame.camera);
   if (t.present[c]) {
     ++counters_.duplicates_dropped;
-    return;
+    return PairingAdd::duplicate;
   }
   t.present[c] = true;
   t.frames[c] = frame;
   ++t.cameras_present;
+  return PairingAdd::added;
 }
 
 const PairedTrigger* StereoPairing::next_due(std::int64_t now_ns) {

@@ -25,12 +25,17 @@ inline void cpu_relax() {
 #endif
 }
 
-const TrackPrediction* best_prediction(std::span<const TrackPrediction> predictions) {
-  const TrackPrediction* best = nullptr;
-  for (const TrackPrediction& p : predictions) {
-    if (best == nullptr || p.measurements > best->measurements) best = &p;
-  }
-  return best;
+FrameLogEntry log_entry(const DetectionMessage& f, std::int64_t trigger_ns, std::int64_t shift_ns, FrameUse use) {
+  FrameLogEntry e;
+  e.trigger_sequence = f.trigger_sequence;
+  e.trigger_ns = trigger_ns;
+  e.exposure_start_ns = f.times.exposure_start_ns;
+  e.time_shift_ns = shift_ns;
+  e.exposure_ns = f.exposure_ns;
+  e.window = f.window;
+  e.camera = f.camera;
+  e.use = use;
+  return e;
 }
 
 }  // namespace
@@ -46,6 +51,10 @@ void LivePipeline::State::tracker_loop() {
   std::uint64_t started_before = 0;
   std::int64_t searching_since_start = -1;  // sequence of the latest track start while searching
   const auto cameras_n = static_cast<std::size_t>(camera_count);
+  // A frame into the pairing; one whose trigger is already processed is logged as late.
+  auto arrive = [this](const DetectionMessage& m, std::int64_t at) {
+    if (pairing->add(m, at) == PairingAdd::late) frame_log->append(log_entry(m, m.times.trigger_ns, 0, FrameUse::late));
+  };
   threads_ready.fetch_add(1);
   hot_path::mark_this_thread_hot();
 
@@ -60,7 +69,7 @@ void LivePipeline::State::tracker_loop() {
       while (!got && now < spin_until) {
         for (auto& queue : to_tracker) {
           while (queue->pop(message)) {
-            pairing->add(message, now);
+            arrive(message, now);
             got = true;
           }
         }
@@ -75,7 +84,7 @@ void LivePipeline::State::tracker_loop() {
     for (auto& queue : to_tracker) {
       while (queue->pop(message)) {
         if (pairing->pending() == 0) spin_until = now + config.pairing.spin_ns;  // a new trigger begins
-        pairing->add(message, now);
+        arrive(message, now);
       }
     }
     counters.frames_late.store(pairing->counters().late_frames_dropped, std::memory_order_relaxed);
@@ -96,8 +105,15 @@ void LivePipeline::State::tracker_loop() {
         seen[c] = RoiObservation{};
         if (!present) {
           all_windowed = false;
+          FrameLogEntry missing;
+          missing.trigger_sequence = trigger->trigger_sequence;
+          missing.trigger_ns = trigger->trigger_ns;
+          missing.time_shift_ns = trigger_shift_ns;
+          missing.camera = static_cast<int>(c);
+          frame_log->append(missing);
           continue;
         }
+        frame_log->append(log_entry(f, trigger->trigger_ns, trigger_shift_ns, f.usable ? FrameUse::used : FrameUse::incomplete));
         per_camera[c].candidates = {f.candidates.data(), static_cast<std::size_t>(f.candidate_count)};
         per_camera[c].mid_exposure_ns = f.times.exposure_start_ns + trigger_shift_ns + f.exposure_ns / 2;
         per_camera[c].usable = f.usable;
@@ -138,20 +154,10 @@ void LivePipeline::State::tracker_loop() {
       started_before = started_total;
 
       std::int64_t setpoint_ns = 0;
-      if (const TrackPrediction* best = best_prediction(predictions)) {
-        setpoint::Setpoint sp;
-        sp.sequence = setpoint_sequence++;
-        sp.track_id = static_cast<std::uint32_t>(best->track_id);
-        sp.trigger_sequence = trigger->trigger_sequence;
-        sp.trigger_ns = trigger->trigger_ns;
-        sp.t_impact_ns = best->hit.t_impact_ns;
-        sp.x_m = best->hit.xy.x();
-        sp.y_m = best->hit.xy.y();
-        sp.cov_xx = best->hit.covariance(0, 0);
-        sp.cov_xy = best->hit.covariance(0, 1);
-        sp.cov_yy = best->hit.covariance(1, 1);
-        sp.made_ns = monotonic_ns();
-        sink->offer(sp);
+      if (auto sp = form_setpoint(predictions, trigger->trigger_sequence, trigger->trigger_ns, setpoint_sequence)) {
+        ++setpoint_sequence;
+        sp->made_ns = monotonic_ns();
+        sink->offer(*sp);
         setpoint_ns = monotonic_ns();
         counters.setpoints.fetch_add(1, std::memory_order_relaxed);
         latencies.track_to_setpoint.add(setpoint_ns - tracker_done);

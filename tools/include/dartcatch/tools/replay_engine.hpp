@@ -9,6 +9,7 @@
 
 #include "dartcatch/drivers/error.hpp"
 #include "dartcatch/drivers/recording.hpp"
+#include "dartcatch/drivers/setpoint/setpoint.hpp"
 #include "dartcatch/rt/stereo_tracker.hpp"
 #include "dartcatch/tools/pipeline_config.hpp"
 #include "dartcatch/tools/predictions.hpp"
@@ -27,6 +28,9 @@ struct ReplayCounts {
 
 struct ReplayResult {
   std::vector<PredictionRow> predictions;
+  // Per trigger, the setpoint the live tracker would send (rt::form_setpoint: the best track's
+  // prediction), numbered from 0; made_ns is 0.
+  std::vector<setpoint::Setpoint> setpoints;
   ReplayCounts counts;
   std::vector<ImpactRow> impacts;  // the recording's true impacts (empty without impacts.csv)
   std::string detector;            // the detector that ran ("avx512", "reference", ...)
@@ -39,5 +43,12 @@ using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
 
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
                                       const ReplayProgress& progress = {});
+
+// The same over a recording's metadata whose frames come from `load` (a frame row that is not
+// missing or incomplete, of camera `camera`): replay_recording loads them from the files; the
+// offline replay of a live run renders them (tools/live_replay.hpp).
+using FrameLoader = std::function<Result<BayerImage>(std::size_t camera, const FrameRow& row)>;
+Result<ReplayResult> replay_frames(const Recording& recording, const FrameLoader& load, const PipelineConfig& config,
+                                   const ReplayProgress& progress = {});
 
 }  // namespace dartcatch::tools

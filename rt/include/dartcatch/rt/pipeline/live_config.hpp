@@ -64,6 +64,10 @@ struct LivePipelineConfig {
   // (docs/trigger.md). Null: the cameras' trigger times alone.
   const trigger::TriggerEventLog* trigger_log = nullptr;
   std::int64_t trigger_match_tolerance_ns = 0;      // 0: a quarter of the trigger period
+  // Entries of the tracker's frame log (rt/pipeline/frame_log.hpp), allocated by create():
+  // per processed trigger one per camera, plus one per late frame. 0: none kept (each counted
+  // as overflowed). Set by the run from its length (tools/live_run.cpp), not a file key.
+  std::size_t frame_log_capacity = 0;
 };
 
 }  // namespace dartcatch::rt

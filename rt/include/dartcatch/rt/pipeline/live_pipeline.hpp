@@ -17,6 +17,7 @@
 #include "dartcatch/drivers/camera_model.hpp"
 #include "dartcatch/drivers/error.hpp"
 #include "dartcatch/drivers/setpoint/setpoint_sink.hpp"
+#include "dartcatch/rt/pipeline/frame_log.hpp"
 #include "dartcatch/rt/pipeline/latency_histogram.hpp"
 #include "dartcatch/rt/pipeline/live_config.hpp"
 #include "dartcatch/rt/pipeline/stereo_pairing.hpp"
@@ -90,6 +91,9 @@ class LivePipeline {
   camera::CameraCounters camera_stream_counters(std::size_t index) const;
   // Valid after stop() (the tracker thread owns them while running).
   const StageLatencies& latencies() const;
+  // What the tracker saw of each frame (LivePipelineConfig::frame_log_capacity entries at
+  // most; the rest counted in overflowed()). Valid after stop(), like latencies().
+  const FrameLog& frame_log() const;
   // Live view for a status line: median and p99 of frame complete -> setpoint so far (µs).
   double live_complete_to_setpoint_p50_us() const;
   double live_complete_to_setpoint_p99_us() const;

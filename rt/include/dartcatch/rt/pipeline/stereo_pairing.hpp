@@ -30,6 +30,14 @@ struct PairingCounters {
   std::uint64_t duplicates_dropped = 0;
 };
 
+// What add() did with a frame.
+enum class PairingAdd : std::uint8_t {
+  added,
+  late,       // its trigger was already released: dropped (counted in late_frames_dropped)
+  duplicate,  // its trigger already has this camera's frame: dropped
+  ignored,    // a camera index outside the pairing's
+};
+
 class StereoPairing {
  public:
   static constexpr int kPending = 16;
@@ -37,7 +45,7 @@ class StereoPairing {
   StereoPairing(int cameras, std::int64_t max_wait_ns);
 
   // A frame arrived (at host time now_ns).
-  void add(const DetectionMessage& frame, std::int64_t now_ns);
+  PairingAdd add(const DetectionMessage& frame, std::int64_t now_ns);
   // The next trigger due for release at now_ns, oldest first; nullopt when none is due. The
   // returned reference is valid until the next add()/release().
   const PairedTrigger* next_due(std::int64_t now_ns);
