@@ -15,11 +15,14 @@
 // quantisation between them. The latency percentiles are printed, not asserted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "dartcatch/drivers/trigger/trigger_log.hpp"
 #include "dartcatch/rt/runtime/allocation_probe.hpp"  // counts hot-path allocations: this file only
+#include "dartcatch/tools/can_robot_sim.hpp"  // live_cell_throws
 #include "dartcatch/tools/live_replay.hpp"
 #include "dartcatch/tools/live_run.hpp"
 #include "shm_test_names.hpp"
@@ -46,7 +49,12 @@ LogFacts facts_of(const fs::path& log) {
   return f;
 }
 
-void replay_log(const std::string& name) {
+// Whether the live/offline check can fail on a real run, not only on made-up sequences: the
+// same record replayed with the scene 1 us later (the dart a few µm further along its path)
+// must give different setpoints.
+enum class AlsoPerturbed : bool { no, yes };
+
+void replay_log(const std::string& name, AlsoPerturbed perturbed = AlsoPerturbed::no) {
   const fs::path log = kLogs / name;
   const LogFacts facts = facts_of(log);
   ASSERT_GT(facts.events, 0u);
@@ -64,8 +72,8 @@ void replay_log(const std::string& name) {
   // Every pulse of the log exposed by both cameras; each frame delivered or counted lost.
   EXPECT_EQ(s.camera_frames, 2 * facts.pulses);
   EXPECT_EQ(s.camera_frames, s.frames + s.camera_drops + s.camera_underruns + s.discarded_at_stop);
-  EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.transport_lost);
-  EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.transport_lost);
+  EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.frames_pairing_overflow + s.transport_lost);
+  EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.frames_pairing_overflow + s.transport_lost);
   EXPECT_EQ(s.stream.frames, s.frames);
 
   // Pairing with the log's events, under its jitter, bursts, rate changes and gaps.
@@ -91,20 +99,41 @@ void replay_log(const std::string& name) {
   EXPECT_EQ(use.used + use.incomplete, s.frames_paired);
   EXPECT_EQ(use.used + use.incomplete + use.missing, 2 * s.triggers_processed);
   EXPECT_EQ(use.late, s.frames_late);
+  const auto offline_start = std::chrono::steady_clock::now();
   auto offline = tools::replay_live_run(config, record);
+  const double offline_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - offline_start).count();
   ASSERT_TRUE(offline.has_value()) << offline.error().message;
   EXPECT_EQ(offline->counts.triggers, use.triggers);
   EXPECT_EQ(offline->counts.frames_missing, use.missing);
   EXPECT_EQ(offline->counts.frames_incomplete, use.incomplete);
-  EXPECT_GT(record.setpoints.size(), 0u) << "no setpoints: the comparison would prove nothing";
+  // A log that ends before the scene's first throw is released (gpio-monitor-100hz.csv: 1 s;
+  // the first release is at 1.035 s) can only compare two empty sequences; any other must
+  // compare setpoints, or the check proves nothing.
+  const std::vector<sim::Throw> throws = tools::live_cell_throws(config);
+  const bool a_dart_flies = std::any_of(throws.begin(), throws.end(), [&](const sim::Throw& t) {
+    return static_cast<double>(t.release_ns) < 1e9 * facts.seconds - 1e8;
+  });
+  if (a_dart_flies) {
+    EXPECT_GT(record.setpoints.size(), 0u) << "no setpoints: the comparison would prove nothing";
+  }
   const auto difference = tools::first_setpoint_difference(record.setpoints, offline->setpoints);
   EXPECT_FALSE(difference.has_value()) << name << ": " << difference.value_or("");
+  if (perturbed == AlsoPerturbed::yes) {
+    tools::LiveRunRecord later = record;
+    later.epoch_ns -= 1000;  // every exposure 1 us later in scene time
+    auto moved = tools::replay_live_run(config, later);
+    ASSERT_TRUE(moved.has_value()) << moved.error().message;
+    const auto seen = tools::first_setpoint_difference(record.setpoints, moved->setpoints);
+    EXPECT_TRUE(seen.has_value()) << "a scene 1 us later gave the same setpoints: the comparison cannot see a change";
+    std::printf("HIL %s: the scene 1 us later: %s\n", name.c_str(), seen.value_or("no difference").c_str());
+  }
   std::printf("HIL %s: setpoints compared: %zu live, %zu offline; %llu triggers, frames %llu used, %llu incomplete, "
-              "%llu missing, %llu late; %llu offline candidates\n",
+              "%llu missing, %llu late; %llu offline candidates; offline replay %.2f s%s\n",
               name.c_str(), record.setpoints.size(), offline->setpoints.size(), static_cast<unsigned long long>(use.triggers),
               static_cast<unsigned long long>(use.used), static_cast<unsigned long long>(use.incomplete),
               static_cast<unsigned long long>(use.missing), static_cast<unsigned long long>(use.late),
-              static_cast<unsigned long long>(offline->counts.detections));
+              static_cast<unsigned long long>(offline->counts.detections), offline_s,
+              a_dart_flies ? "" : " (the log ends before the first throw: two empty sequences)");
 
   std::printf("HIL %s: %llu pulses, %llu events; frame complete -> setpoint median %.1f us, p99 %.1f us, max %.1f us (%llu); "
               "trigger -> setpoint median %.1f us, p99 %.1f us (not asserted)\n",
@@ -113,7 +142,7 @@ void replay_log(const std::string& name) {
               static_cast<unsigned long long>(s.complete_to_setpoint.count), s.trigger_to_setpoint.median_us, s.trigger_to_setpoint.p99_us);
 }
 
-TEST(HilTriggerLog, JitterAndLatePulses) { replay_log("jitter-100hz.csv"); }
+TEST(HilTriggerLog, JitterAndLatePulses) { replay_log("jitter-100hz.csv", AlsoPerturbed::yes); }
 TEST(HilTriggerLog, Bursts) { replay_log("bursts-100hz.csv"); }
 TEST(HilTriggerLog, DoubleRate) { replay_log("rate-2x.csv"); }
 TEST(HilTriggerLog, FiftyMillisecondGapAndLostEvents) { replay_log("gap-50ms.csv"); }

@@ -63,8 +63,8 @@ void expect_every_frame_accounted_for(const tools::RunSummary& s) {
   EXPECT_EQ(s.trigger_events_matched, s.triggers_processed);
   EXPECT_EQ(s.triggers_without_event, 0u);
   EXPECT_EQ(s.trigger_time_mismatches, 0u);
-  EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.transport_lost);
-  EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.transport_lost);
+  EXPECT_EQ(s.frames, s.frames_paired + s.frames_late + s.frames_pairing_overflow + s.transport_lost);
+  EXPECT_EQ(s.frames_detected + s.frames_incomplete, s.frames_paired + s.frames_late + s.frames_pairing_overflow + s.transport_lost);
 }
 
 // Frames this VM's scheduler made late (a thread stalled past the pairing wait): real-time

@@ -96,6 +96,7 @@ TEST(StereoPairing, DuplicatesAndOverflowAreCountedNotKept) {
   for (int s = 2; s < 2 + StereoPairing::kPending; ++s) p.add(frame(s, 0), 0);
   EXPECT_EQ(p.pending(), StereoPairing::kPending);
   EXPECT_EQ(p.counters().overflow_dropped, 1u);
+  EXPECT_EQ(p.counters().overflow_frames_dropped, 1u) << "trigger 1 held one frame";
   const PairedTrigger* oldest = p.next_due(kWait);
   ASSERT_NE(oldest, nullptr);
   EXPECT_EQ(oldest->trigger_sequence, 2) << "the overflow released trigger 1";

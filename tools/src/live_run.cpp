@@ -34,7 +34,7 @@ constexpr std::int64_t kStartMarginNs = 1'500'000'000;
 
 // Frames lost anywhere: by the camera, for want of a free buffer, in transport, or late.
 std::uint64_t frames_dropped(const camera::CameraCounters& cams, const rt::PipelineCounters& c) {
-  return cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late;
+  return cams.underruns + cams.sensor_drops + c.frames_lost_in_transport + c.frames_late + c.frames_pairing_overflow;
 }
 
 // Triggers the run's record must hold: the cell's own count for a finite run on the simulated
@@ -69,6 +69,7 @@ RunSummary summarise_run(double seconds, const LiveCell& cell, const rt::LivePip
   s.trigger_time_mismatches = c.trigger_time_mismatches;
   for (std::size_t i = 0; i < cell.camera_count(); ++i) s.stream += live.camera_stream_counters(i);
   s.frames_late = c.frames_late;
+  s.frames_pairing_overflow = c.frames_pairing_overflow;
   s.camera_frames = cell.camera_frames_finished();
   s.triggers = s.camera_frames / std::max<std::size_t>(cell.camera_count(), 1);
   s.frames_dropped = frames_dropped(cams, c);

@@ -58,7 +58,7 @@ std::string format_summary(const RunSummary& s) {
                 "ROI: %.0f %% of frames windowed, %.0f pixels per windowed frame vs %.0f per full frame (%.1fx fewer)\n"
                 "ROI engaged %llu times, at most %d frames after a track start\n"
                 "accounting: %llu triggers processed (%llu without every camera); dropped: %llu by the cameras, "
-                "%llu without a free buffer, %llu in transport, %llu late\n"
+                "%llu without a free buffer, %llu in transport, %llu late, %llu with a full pairing table\n"
                 "allocations on hot threads after warm-up: %s\n",
                 s.seconds, static_cast<unsigned long long>(s.triggers), static_cast<unsigned long long>(s.frames),
                 static_cast<unsigned long long>(s.frames_dropped), static_cast<unsigned long long>(s.frames_incomplete),
@@ -69,6 +69,7 @@ std::string format_summary(const RunSummary& s) {
                 static_cast<unsigned long long>(s.triggers_processed), static_cast<unsigned long long>(s.triggers_partial),
                 static_cast<unsigned long long>(s.camera_drops), static_cast<unsigned long long>(s.camera_underruns),
                 static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late),
+                static_cast<unsigned long long>(s.frames_pairing_overflow),
                 s.allocations_counted ? std::to_string(s.allocations_after_warmup).c_str() : "not counted");
   std::string out = head;
   {
@@ -142,9 +143,10 @@ Result<void> write_summary_json(const std::filesystem::path& file, const RunSumm
   std::fprintf(f, "  \"triggers_processed\": %llu,\n  \"triggers_partial\": %llu,\n  \"frames_paired\": %llu,\n",
                static_cast<unsigned long long>(s.triggers_processed), static_cast<unsigned long long>(s.triggers_partial),
                static_cast<unsigned long long>(s.frames_paired));
-  std::fprintf(f, "  \"dropped\": {\"camera\": %llu, \"no_buffer\": %llu, \"transport\": %llu, \"late\": %llu},\n",
+  std::fprintf(f, "  \"dropped\": {\"camera\": %llu, \"no_buffer\": %llu, \"transport\": %llu, \"late\": %llu, \"pairing_overflow\": %llu},\n",
                static_cast<unsigned long long>(s.camera_drops), static_cast<unsigned long long>(s.camera_underruns),
-               static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late));
+               static_cast<unsigned long long>(s.transport_lost), static_cast<unsigned long long>(s.frames_late),
+               static_cast<unsigned long long>(s.frames_pairing_overflow));
   std::fprintf(f, "  \"discarded_at_stop\": %llu,\n", static_cast<unsigned long long>(s.discarded_at_stop));
   if (s.trigger_source) {
     std::fprintf(f, "  \"trigger\": {\"events_matched\": %llu, \"events_matched_late\": %llu, \"triggers_without_event\": %llu, \"events_without_frames\": %llu, "

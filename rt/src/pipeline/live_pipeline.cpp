@@ -161,6 +161,7 @@ PipelineCounters LivePipeline::counters() const {
   c.triggers_partial = a.triggers_partial.load();
   c.frames_paired = a.frames_paired.load();
   c.frames_late = a.frames_late.load();
+  c.frames_pairing_overflow = a.frames_pairing_overflow.load();
   c.trigger_events_matched = a.trigger_events_matched.load();
   c.trigger_events_matched_late = a.trigger_events_matched_late.load();
   c.triggers_without_event = a.triggers_without_event.load();

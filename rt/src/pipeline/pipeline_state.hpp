@@ -47,7 +47,7 @@ class MessageQueue {
 
 struct AtomicCounters {
   std::atomic<std::uint64_t> frames_captured{0}, frames_incomplete{0}, frames_detected{0},
-      frames_lost_in_transport{0}, triggers_processed{0}, triggers_partial{0}, frames_late{0}, setpoints{0},
+      frames_lost_in_transport{0}, triggers_processed{0}, triggers_partial{0}, frames_late{0}, frames_pairing_overflow{0}, setpoints{0},
       windowed_frames{0}, full_frames{0}, windowed_pixels{0}, full_pixels{0}, tracks_started{0},
       roi_engagements{0}, roi_engage_frames_max{0}, frames_paired{0}, trigger_events_matched{0}, trigger_events_matched_late{0},
       triggers_without_event{0}, trigger_events_without_frames{0}, trigger_time_mismatches{0};

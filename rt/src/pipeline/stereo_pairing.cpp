@@ -25,6 +25,7 @@ PairingAdd StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns
     if (count_ == kPending) {
       // More triggers in flight than the table holds: the oldest goes now, as it is.
       ++counters_.overflow_dropped;
+      counters_.overflow_frames_dropped += static_cast<std::uint64_t>(entries_[0].trigger.cameras_present);
       pop();
     }
     // Insert keeping the table sorted by sequence (frames arrive nearly in order).

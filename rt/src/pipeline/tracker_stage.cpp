@@ -88,6 +88,7 @@ void LivePipeline::State::tracker_loop() {
       }
     }
     counters.frames_late.store(pairing->counters().late_frames_dropped, std::memory_order_relaxed);
+    counters.frames_pairing_overflow.store(pairing->counters().overflow_frames_dropped, std::memory_order_relaxed);
     trigger_accounting.settle();
     if (config.trigger_log != nullptr) store_trigger_accounting(trigger_accounting.counters(), counters);
 

@@ -39,6 +39,7 @@ struct RunSummary {
   std::uint64_t frames_paired = 0;       // frames in processed triggers
   std::uint64_t frames_detected = 0;     // frames the detector ran on (complete ones)
   std::uint64_t frames_late = 0;         // arrived after their trigger was processed
+  std::uint64_t frames_pairing_overflow = 0;  // dropped unprocessed: more triggers pending than the pairing holds
   std::uint64_t camera_underruns = 0;    // a trigger found no free buffer
   std::uint64_t camera_drops = 0;        // lost by the camera itself
   std::uint64_t discarded_at_stop = 0;   // still in transfer when the run stopped

@@ -5,6 +5,8 @@
 // replay of the same run needs (tools/live_replay.hpp). Capacity fixed at construction; the
 // tracker thread appends without allocating, an entry beyond the capacity is counted, never
 // silently lost. Read it once the pipeline has stopped (the tracker thread's join orders it).
+// Frames dropped with a trigger the pairing could not hold are not processed and not logged
+// (PipelineCounters::frames_pairing_overflow counts them).
 #include <cstddef>
 #include <cstdint>
 #include <span>

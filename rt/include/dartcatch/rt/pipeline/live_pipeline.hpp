@@ -35,6 +35,9 @@ struct PipelineCounters {
   std::uint64_t triggers_partial = 0;   // processed without every camera's frame
   std::uint64_t frames_paired = 0;      // frames that went into processed triggers
   std::uint64_t frames_late = 0;        // arrived after their trigger was processed: dropped
+  // Dropped with their trigger, unprocessed, when more triggers were pending than the pairing
+  // holds (StereoPairing::kPending: the tracker stalled that many trigger periods).
+  std::uint64_t frames_pairing_overflow = 0;
   std::uint64_t setpoints = 0;
   std::uint64_t windowed_frames = 0;    // frames that were ROI windows
   std::uint64_t full_frames = 0;

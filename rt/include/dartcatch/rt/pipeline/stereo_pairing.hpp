@@ -26,7 +26,8 @@ struct PairingCounters {
   std::uint64_t released = 0;
   std::uint64_t released_partial = 0;   // released without every camera
   std::uint64_t late_frames_dropped = 0;  // arrived after their trigger was released
-  std::uint64_t overflow_dropped = 0;   // more pending triggers than capacity: oldest released
+  std::uint64_t overflow_dropped = 0;   // more pending triggers than capacity: oldest dropped unprocessed
+  std::uint64_t overflow_frames_dropped = 0;  // the frames those triggers held
   std::uint64_t duplicates_dropped = 0;
 };
 
