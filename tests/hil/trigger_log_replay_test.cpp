@@ -12,7 +12,11 @@
 // incomplete, and run through the replay engine's detector -> stereo tracker -> setpoint
 // formation. Same count, same order, every field bit for bit (doubles by their bits) except the
 // hand-off's wall-clock time made_ns: the in-process sink passes setpoints on as they are, no
-// quantisation between them. The latency percentiles are printed, not asserted.
+// quantisation between them. Shown able to fail on a real record: replayed with the scene 1 us
+// later it differs. One more run adds camera faults (drops, incomplete frames, frames late
+// beyond the pairing wait), so the comparison covers triggers processed with one camera and
+// frames the live run did not use. A log that ends before the scene's first throw compares two
+// empty sequences (said so in its line). The latency percentiles are printed, not asserted.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -49,12 +53,18 @@ LogFacts facts_of(const fs::path& log) {
   return f;
 }
 
-// Whether the live/offline check can fail on a real run, not only on made-up sequences: the
-// same record replayed with the scene 1 us later (the dart a few µm further along its path)
-// must give different setpoints.
-enum class AlsoPerturbed : bool { no, yes };
+struct Variant {
+  // Whether the live/offline check can fail on a real run, not only on made-up sequences: the
+  // same record replayed with the scene 1 us later (the dart a few µm further along its path)
+  // must give different setpoints.
+  bool also_perturbed = false;
+  // Camera faults (per frame, deterministic from the seed): dropped, incomplete, and late
+  // beyond the pairing wait, so the live run processes triggers with one camera's frame and
+  // drops late ones, and the offline replay must mark exactly those missing or incomplete.
+  bool faults = false;
+};
 
-void replay_log(const std::string& name, AlsoPerturbed perturbed = AlsoPerturbed::no) {
+void replay_log(const std::string& name, Variant variant = {}) {
   const fs::path log = kLogs / name;
   const LogFacts facts = facts_of(log);
   ASSERT_GT(facts.events, 0u);
@@ -63,6 +73,12 @@ void replay_log(const std::string& name, AlsoPerturbed perturbed = AlsoPerturbed
   config.duration_s = facts.seconds + 0.5;  // the cameras stop with the log; a little more to finish
   config.sim.scene.seed = 4242;
   config.sim.scene.gap_between_throws_s = 0.5;
+  if (variant.faults) {
+    config.sim.scene.drop_probability = 0.04;
+    config.sim.scene.incomplete_probability = 0.04;
+    config.sim.late_probability = 0.04;
+    config.sim.late_ns = 2 * config.pipeline.pairing.max_wait_ns;
+  }
   config.pipeline.shm_prefix = test::unique_shm_name();
   auto result = tools::run_live(config);
   ASSERT_TRUE(result.has_value()) << result.error().message;
@@ -118,7 +134,12 @@ void replay_log(const std::string& name, AlsoPerturbed perturbed = AlsoPerturbed
   }
   const auto difference = tools::first_setpoint_difference(record.setpoints, offline->setpoints);
   EXPECT_FALSE(difference.has_value()) << name << ": " << difference.value_or("");
-  if (perturbed == AlsoPerturbed::yes) {
+  if (variant.faults) {
+    EXPECT_GT(use.missing, 0u);
+    EXPECT_GT(use.incomplete, 0u);
+    EXPECT_GT(use.late, 0u);
+  }
+  if (variant.also_perturbed) {
     tools::LiveRunRecord later = record;
     later.epoch_ns -= 1000;  // every exposure 1 us later in scene time
     auto moved = tools::replay_live_run(config, later);
@@ -142,7 +163,8 @@ void replay_log(const std::string& name, AlsoPerturbed perturbed = AlsoPerturbed
               static_cast<unsigned long long>(s.complete_to_setpoint.count), s.trigger_to_setpoint.median_us, s.trigger_to_setpoint.p99_us);
 }
 
-TEST(HilTriggerLog, JitterAndLatePulses) { replay_log("jitter-100hz.csv", AlsoPerturbed::yes); }
+TEST(HilTriggerLog, JitterAndLatePulses) { replay_log("jitter-100hz.csv", {.also_perturbed = true}); }
+TEST(HilTriggerLog, JitterWithDroppedIncompleteAndLateFrames) { replay_log("jitter-100hz.csv", {.faults = true}); }
 TEST(HilTriggerLog, Bursts) { replay_log("bursts-100hz.csv"); }
 TEST(HilTriggerLog, DoubleRate) { replay_log("rate-2x.csv"); }
 TEST(HilTriggerLog, FiftyMillisecondGapAndLostEvents) { replay_log("gap-50ms.csv"); }
