@@ -93,6 +93,7 @@ Result<std::unique_ptr<LivePipeline>> LivePipeline::create(const LivePipelineCon
   s.tracker = std::make_unique<StereoTracker>(s.models, config.stereo);
   s.roi = std::make_unique<RoiPredictor>(config.roi, s.models);
   s.pairing = std::make_unique<StereoPairing>(s.camera_count, config.pairing.max_wait_ns);
+  s.frame_log = std::make_unique<FrameLog>(config.frame_log_capacity);
   return std::unique_ptr<LivePipeline>(new LivePipeline(std::move(state)));
 }
 
@@ -160,6 +161,7 @@ PipelineCounters LivePipeline::counters() const {
   c.triggers_partial = a.triggers_partial.load();
   c.frames_paired = a.frames_paired.load();
   c.frames_late = a.frames_late.load();
+  c.frames_pairing_overflow = a.frames_pairing_overflow.load();
   c.trigger_events_matched = a.trigger_events_matched.load();
   c.trigger_events_matched_late = a.trigger_events_matched_late.load();
   c.triggers_without_event = a.triggers_without_event.load();
@@ -177,6 +179,8 @@ PipelineCounters LivePipeline::counters() const {
 }
 
 const StageLatencies& LivePipeline::latencies() const { return state_->latencies; }
+
+const FrameLog& LivePipeline::frame_log() const { return *state_->frame_log; }
 
 double LivePipeline::live_complete_to_setpoint_p50_us() const { return 1e-3 * static_cast<double>(state_->live_p50_ns.load()); }
 double LivePipeline::live_complete_to_setpoint_p99_us() const { return 1e-3 * static_cast<double>(state_->live_p99_ns.load()); }

@@ -12,6 +12,8 @@
 #include "dartcatch/rt/detector/detector.hpp"
 #include "dartcatch/rt/pipeline/detection_message.hpp"
 #include "dartcatch/rt/pipeline/doorbell.hpp"
+#include "dartcatch/rt/pipeline/frame_log.hpp"
+#include "dartcatch/rt/pipeline/setpoint_formation.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/rt/pipeline/trigger_accounting.hpp"
 #include "dartcatch/rt/pipeline/roi_predictor.hpp"
@@ -45,7 +47,7 @@ class MessageQueue {
 
 struct AtomicCounters {
   std::atomic<std::uint64_t> frames_captured{0}, frames_incomplete{0}, frames_detected{0},
-      frames_lost_in_transport{0}, triggers_processed{0}, triggers_partial{0}, frames_late{0}, setpoints{0},
+      frames_lost_in_transport{0}, triggers_processed{0}, triggers_partial{0}, frames_late{0}, frames_pairing_overflow{0}, setpoints{0},
       windowed_frames{0}, full_frames{0}, windowed_pixels{0}, full_pixels{0}, tracks_started{0},
       roi_engagements{0}, roi_engage_frames_max{0}, frames_paired{0}, trigger_events_matched{0}, trigger_events_matched_late{0},
       triggers_without_event{0}, trigger_events_without_frames{0}, trigger_time_mismatches{0};
@@ -87,6 +89,7 @@ struct LivePipeline::State {
   std::unique_ptr<StereoPairing> pairing;  // tracker thread
   TriggerAccounting trigger_accounting{nullptr};  // tracker thread
   StageLatencies latencies;                // tracker thread (read after stop)
+  std::unique_ptr<FrameLog> frame_log;     // tracker thread (read after stop)
   std::atomic<std::uint64_t> live_p50_ns{0}, live_p99_ns{0};
 
   AtomicCounters counters;

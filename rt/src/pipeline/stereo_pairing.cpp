@@ -14,17 +14,18 @@ int StereoPairing::index_of(std::int64_t sequence) const {
   return -1;
 }
 
-void StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns) {
-  if (frame.camera < 0 || frame.camera >= cameras_) return;
+PairingAdd StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns) {
+  if (frame.camera < 0 || frame.camera >= cameras_) return PairingAdd::ignored;
   if (frame.trigger_sequence <= last_released_) {
     ++counters_.late_frames_dropped;
-    return;
+    return PairingAdd::late;
   }
   int at = index_of(frame.trigger_sequence);
   if (at < 0) {
     if (count_ == kPending) {
       // More triggers in flight than the table holds: the oldest goes now, as it is.
       ++counters_.overflow_dropped;
+      counters_.overflow_frames_dropped += static_cast<std::uint64_t>(entries_[0].trigger.cameras_present);
       pop();
     }
     // Insert keeping the table sorted by sequence (frames arrive nearly in order).
@@ -44,11 +45,12 @@ void StereoPairing::add(const DetectionMessage& frame, std::int64_t now_ns) {
   const auto c = static_cast<std::size_t>(frame.camera);
   if (t.present[c]) {
     ++counters_.duplicates_dropped;
-    return;
+    return PairingAdd::duplicate;
   }
   t.present[c] = true;
   t.frames[c] = frame;
   ++t.cameras_present;
+  return PairingAdd::added;
 }
 
 const PairedTrigger* StereoPairing::next_due(std::int64_t now_ns) {

@@ -17,6 +17,7 @@
 #include "dartcatch/drivers/camera_model.hpp"
 #include "dartcatch/drivers/error.hpp"
 #include "dartcatch/drivers/setpoint/setpoint_sink.hpp"
+#include "dartcatch/rt/pipeline/frame_log.hpp"
 #include "dartcatch/rt/pipeline/latency_histogram.hpp"
 #include "dartcatch/rt/pipeline/live_config.hpp"
 #include "dartcatch/rt/pipeline/stereo_pairing.hpp"
@@ -34,6 +35,9 @@ struct PipelineCounters {
   std::uint64_t triggers_partial = 0;   // processed without every camera's frame
   std::uint64_t frames_paired = 0;      // frames that went into processed triggers
   std::uint64_t frames_late = 0;        // arrived after their trigger was processed: dropped
+  // Dropped with their trigger, unprocessed, when more triggers were pending than the pairing
+  // holds (StereoPairing::kPending: the tracker stalled that many trigger periods).
+  std::uint64_t frames_pairing_overflow = 0;
   std::uint64_t setpoints = 0;
   std::uint64_t windowed_frames = 0;    // frames that were ROI windows
   std::uint64_t full_frames = 0;
@@ -90,6 +94,9 @@ class LivePipeline {
   camera::CameraCounters camera_stream_counters(std::size_t index) const;
   // Valid after stop() (the tracker thread owns them while running).
   const StageLatencies& latencies() const;
+  // What the tracker saw of each frame (LivePipelineConfig::frame_log_capacity entries at
+  // most; the rest counted in overflowed()). Valid after stop(), like latencies().
+  const FrameLog& frame_log() const;
   // Live view for a status line: median and p99 of frame complete -> setpoint so far (µs).
   double live_complete_to_setpoint_p50_us() const;
   double live_complete_to_setpoint_p99_us() const;

@@ -26,8 +26,17 @@ struct PairingCounters {
   std::uint64_t released = 0;
   std::uint64_t released_partial = 0;   // released without every camera
   std::uint64_t late_frames_dropped = 0;  // arrived after their trigger was released
-  std::uint64_t overflow_dropped = 0;   // more pending triggers than capacity: oldest released
+  std::uint64_t overflow_dropped = 0;   // more pending triggers than capacity: oldest dropped unprocessed
+  std::uint64_t overflow_frames_dropped = 0;  // the frames those triggers held
   std::uint64_t duplicates_dropped = 0;
+};
+
+// What add() did with a frame.
+enum class PairingAdd : std::uint8_t {
+  added,
+  late,       // its trigger was already released: dropped (counted in late_frames_dropped)
+  duplicate,  // its trigger already has this camera's frame: dropped
+  ignored,    // a camera index outside the pairing's
 };
 
 class StereoPairing {
@@ -37,7 +46,7 @@ class StereoPairing {
   StereoPairing(int cameras, std::int64_t max_wait_ns);
 
   // A frame arrived (at host time now_ns).
-  void add(const DetectionMessage& frame, std::int64_t now_ns);
+  PairingAdd add(const DetectionMessage& frame, std::int64_t now_ns);
   // The next trigger due for release at now_ns, oldest first; nullopt when none is due. The
   // returned reference is valid until the next add()/release().
   const PairedTrigger* next_due(std::int64_t now_ns);
