@@ -18,7 +18,7 @@ namespace {
 // Zero bytes kept before and after every mask row, so the 3x3 filter's vector loads at i - 1
 // and i + 1 never leave the row's buffer.
 constexpr std::size_t kMaskPad = 64;
-constexpr int kMaskSlots = 4;  // three rolling rows and one row of zeros
+constexpr int kMaskSlots = 4;  // three rolling rows and one row of zeros (PixelRowsJob::mask)
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
 
@@ -35,16 +35,19 @@ constexpr std::array<std::array<std::uint8_t, 8>, 256> make_running_counts() {
   return t;
 }
 constexpr auto kRunningCounts = make_running_counts();
-// A window this small is read once, line by line, before it is processed. Its rows are a
-// sensor width apart, which the hardware prefetchers follow poorly; loading every line up
-// front lets the loads overlap (measured on a 128x128 window of a cold full frame: 12.0 us
-// as it came, 9.1 us with software prefetches of every line, 4.9 us read first). A full frame
-// is contiguous and streamed by the prefetchers, so it is not worth it there.
-constexpr std::size_t kReadFirstBytes = 64 * 1024;
+// A window this small has its rows a sensor width apart, which the hardware prefetchers follow
+// poorly: processed as it came, a 128x128 window of a cold full frame paid ~17 us of miss
+// latency per pair. Its first rows are read up front (the loads overlap each other), and every
+// later row is prefetched kSmallWindowLeadRows rows ahead of its classification, so its misses
+// overlap the work on the rows before it (cold pair, same run: 9.2 us reading the whole window
+// first, 7.4-7.8 us with 16-32 rows of lead; docs/benchmarks.md). A full frame is contiguous
+// and streamed by the prefetchers, so it gets neither.
+constexpr std::size_t kSmallWindowBytes = 64 * 1024;
+constexpr int kSmallWindowLeadRows = 16;
 
-void read_every_line(const BayerView& image) {
+void read_first_rows(const BayerView& image, int rows) {
   std::uint32_t sum = 0;
-  for (int y = 0; y < image.height; ++y) {
+  for (int y = 0; y < std::min(rows, image.height); ++y) {
     const std::uint8_t* row = image.row(y);
     for (int x = 0; x < image.width; x += 64) sum += row[x];
     sum += row[image.width - 1];  // the row's last line, when it starts mid-line
@@ -107,6 +110,7 @@ FastDetector::FastDetector(const DetectorConfig& config, int max_width, int max_
   filtered_bits_.assign(std::max<std::size_t>(plane_h * ((plane_w + 63) / 64), 1), 0);
   integral_rows_.assign((plane_h + 1) * (plane_w + 1), 0);
   row_of_.assign(plane_h + 1, 0);
+  kept_per_row_.assign(std::max<std::size_t>(plane_h, 1), 0);
   thresholds_ = std::make_unique<detail::ColourThresholds>(detail::make_colour_thresholds(config));
   // The filter compares a 0..9 count: "at least k" for k <= 0 keeps every dart pixel, k >= 10 none.
   min_neighbours_ = std::clamp(config.min_neighbours, 0, 10);
@@ -133,44 +137,37 @@ std::span<const Candidate> FastDetector::detect(const BayerView& image) {
 }
 
 void FastDetector::run_pixel_stages(const BayerView& image) {
-  auto slot = [this](int k) { return mask_rows_.data() + static_cast<std::size_t>(k) * mask_stride_ + kMaskPad; };
-  const std::uint8_t* zero_row = slot(kMaskSlots - 1);
-  const int x_parity = image.offset_x & 1;
-  int dart = 0;
-  auto classify = [&](int j) {
-    // Which window row holds R depends on the SENSOR row parity, so any offset works.
-    const int py = (j + image.offset_y) & 1;
-    kernels_->classify_row(image.row(j + py), image.row(j + 1 - py), plane_w_, x_parity,
-                                   *thresholds_, slot(j % 3));
-  };
+  const bool small = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) <= kSmallWindowBytes;
+  if (small) read_first_rows(image, kSmallWindowLeadRows + 3);
+  const detail::PixelRowsJob job{image.data,
+                                 image.stride,
+                                 plane_w_,
+                                 plane_h_,
+                                 image.offset_y & 1,
+                                 image.offset_x & 1,
+                                 thresholds_.get(),
+                                 min_neighbours_,
+                                 mask_rows_.data() + kMaskPad,
+                                 mask_stride_,
+                                 filtered_bits_.data(),
+                                 words_per_row_,
+                                 kept_per_row_.data(),
+                                 small ? kSmallWindowLeadRows : 0};
+  const detail::PixelRowsTotals totals = kernels_->pixel_rows(job);
 
   // Integral row 0 is all zeros; rows without filtered pixels share the row above them.
   std::fill_n(integral_rows_.begin(), plane_w_ + 1, 0);
   stored_rows_ = 1;
   row_of_[0] = 0;
-
-  int filtered = 0;
-  if (static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) <= kReadFirstBytes) {
-    read_every_line(image);
-  }
-  classify(0);
-  if (plane_h_ > 1) classify(1);
   for (int j = 0; j < plane_h_; ++j) {
-    const std::uint8_t* above = j > 0 ? slot((j - 1) % 3) : zero_row;
-    const std::uint8_t* below = j + 1 < plane_h_ ? slot((j + 1) % 3) : zero_row;
-    const int kept = kernels_->filter_row(above, slot(j % 3), below, plane_w_, min_neighbours_,
-                                          filtered_bits_.data() + static_cast<std::size_t>(j) * words_per_row_, &dart);
-    filtered += kept;
-    if (kept > 0) {
+    if (kept_per_row_[static_cast<std::size_t>(j)] > 0) {
       append_integral_row(j);
     } else {
       row_of_[j + 1] = row_of_[j];
     }
-    // Row j - 1's slot is free now: it takes row j + 2.
-    if (j + 2 < plane_h_) classify(j + 2);
   }
-  stats_.dart_pixels = dart;
-  stats_.filtered_pixels = filtered;
+  stats_.dart_pixels = totals.dart_pixels;
+  stats_.filtered_pixels = totals.filtered_pixels;
 }
 
 void FastDetector::append_integral_row(int j) {

@@ -4,6 +4,7 @@
 // compiled with -mavx2 / -mavx512*: it declares plain data and functions only, no inline code,
 // so no function compiled for a wider instruction set can be picked by the linker for code that
 // runs on a narrower CPU.
+#include <cstddef>
 #include <cstdint>
 
 #include "dartcatch/rt/detector/detector_config.hpp"
@@ -44,20 +45,47 @@ struct ColourThresholds {
 
 ColourThresholds make_colour_thresholds(const DetectorConfig& config);
 
-struct RowKernels {
-  // Dart mask of one plane row of n >= 1 pixels: out[i] = 1 when the 2x2 window at columns
-  // i, i+1 of (r_row, b_row) is a dart pixel, else 0; column i + x_parity even holds R in r_row.
-  // Reads r_row and b_row at [0, n]; writes out[0, n + 64), the part from n on as zeros.
-  void (*classify_row)(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
-                      const ColourThresholds& thresholds, std::uint8_t* out);
-  // 3x3 filter of one row (step 4): bit i of bits (64 per word, LSB first) is set when here[i]
-  // is 1 and the nine mask bytes around it sum to at least min_neighbours (0..10). Every row is
-  // readable and zero on [-64, 0) and [n, n + 64); a missing neighbour row is a zero row.
-  // Writes words [0, (n + 63) / 64), the bits from n on as zeros; returns the number set, and
-  // adds the dart pixels of `here` to *dart_pixels (each row passes through here exactly once).
-  int (*filter_row)(const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below,
-                    int n, int min_neighbours, std::uint64_t* bits, int* dart_pixels);
+// Steps 2-4 of one window (docs/detector.md): every plane row classified into a rolling dart
+// mask row and filtered into its bit row.
+struct PixelRowsJob {
+  const std::uint8_t* image;  // the window's first mosaic row
+  std::ptrdiff_t stride;      // bytes between mosaic rows
+  int width, height;          // the plane: (window width - 1) x (window height - 1), both >= 1
+  int y_parity, x_parity;     // sensor parity of the window's first row and column (0: R there)
+  const ColourThresholds* thresholds;
+  int min_neighbours;  // 0..10
+  // Four mask rows, mask_stride apart, each readable on [-64, width + 64); the fourth is all
+  // zero and stays so (the missing neighbour of the first and last rows).
+  std::uint8_t* mask;
+  std::size_t mask_stride;
+  std::uint64_t* bits;  // height rows of words_per_row words: the filtered plane (bits past width zero)
+  std::size_t words_per_row;
+  std::int32_t* kept;  // height entries: filtered pixels of each plane row
+  // 0, or: mosaic rows [0, prefetch_ahead + 3) are in the cache already, and each step
+  // prefetches the row that many rows ahead of the rows it classifies.
+  int prefetch_ahead;
 };
+
+struct PixelRowsTotals {
+  int dart_pixels;      // after classification
+  int filtered_pixels;  // after the filter
+};
+
+// The contracts each level's loop keeps, row by row:
+// - classify: out[i] = 1 when the 2x2 window at columns i, i+1 of (r_row, b_row) is a dart
+//   pixel, else 0; column i + x_parity even holds R in r_row. Reads the rows at [0, n]; writes
+//   out[0, n + 64), the part from n on as zeros.
+// - filter: bit i of bits (64 per word, LSB first) is set when here[i] is 1 and the nine mask
+//   bytes around it sum to at least min_neighbours. Writes words [0, (n + 63) / 64), the bits
+//   from n on as zeros.
+struct RowKernels {
+  PixelRowsTotals (*pixel_rows)(const PixelRowsJob& job);
+};
+
+// The portable classification of n pixels (the SIMD levels use it for a window's first pixel
+// when it sits at an odd sensor column).
+void classify_pixels_scalar(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
+                            const ColourThresholds& thresholds, std::uint8_t* out);
 
 const RowKernels& scalar_row_kernels();
 // Defined only when the binary is built with that instruction set's kernels.

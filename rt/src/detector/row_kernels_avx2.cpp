@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "detector/pixel_rows_loop.hpp"
 #include "detector/row_kernels.hpp"
 
 namespace dartcatch::rt::detail {
@@ -112,9 +113,10 @@ template <ColourForm kForm>
 }
 
 // 32 plane pixels starting at an even-parity column, stored as 0/1 bytes (the word layout is
-// the AVX-512 kernel's). Reads r and b at [0, 34).
+// the AVX-512 kernel's). Reads r and b at [0, 34). Returns false only when none of the 32 is a
+// dart pixel (true may still mean none: it is the filter's hint to skip a row).
 template <ColourForm kForm>
-[[gnu::always_inline]] inline void classify32(const std::uint8_t* r, const std::uint8_t* b, const Vectors& v,
+[[gnu::always_inline]] inline bool classify32(const std::uint8_t* r, const std::uint8_t* b, const Vectors& v,
                                               std::uint8_t* out) {
   const __m256i low = _mm256_set1_epi16(0x00FF);
   const __m256i r_words = load(r);
@@ -130,7 +132,7 @@ template <ColourForm kForm>
         _mm256_subs_epu8(_mm256_max_epu8(b_minus_r_even, b_minus_r_odd), v.half_chroma_min_minus_1);
     if (_mm256_testz_si256(over, v.odd_bytes)) {
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm256_setzero_si256());
-      return;
+      return false;
     }
   }
   const __m256i red = _mm256_and_si256(r_words, low);
@@ -152,19 +154,27 @@ template <ColourForm kForm>
   const __m256i bytes = _mm256_or_si256(_mm256_and_si256(even, _mm256_set1_epi16(0x0001)),
                                         _mm256_and_si256(odd, _mm256_set1_epi16(0x0100)));
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), bytes);
+  return !_mm256_testz_si256(bytes, bytes);
 }
 
-// One function per form, not inlined into classify_row, so each loop keeps its constants in
-// registers (inlined together, the four loops shared one frame and spilled them).
+// One plane row: the body reads columns [i, i + 34) while that stays inside [0, n]; the last
+// pixels go through zero-padded copies of the remaining columns, so no read leaves the row, and
+// only the lanes of real pixels are copied out. Returns false only when the row has no dart
+// pixel.
 template <ColourForm kForm>
-[[gnu::noinline]] void classify_from(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int i,
-                                     const ColourThresholds& t, std::uint8_t* out) {
-  const Vectors v = broadcast(t);
-  // The vector body reads columns [i, i + 34): it runs while that stays inside [0, n].
-  for (; i + kStep + 1 <= n; i += kStep) classify32<kForm>(r_row + i, b_row + i, v, out + i);
+[[gnu::always_inline]] inline bool classify_row(const std::uint8_t* r_row, const std::uint8_t* b_row, int n,
+                                                int x_parity, const ColourThresholds& t, const Vectors& v,
+                                                std::uint8_t* out) {
+  int i = 0;
+  bool any = false;
+  if (x_parity != 0) {
+    // Pixel 0 sits at an odd sensor column; from pixel 1 on the columns pair up as even/odd.
+    classify_pixels_scalar(r_row, b_row, 1, 1, t, out);
+    any = out[0] != 0;
+    i = 1;
+  }
+  for (; i + kStep + 1 <= n; i += kStep) any |= classify32<kForm>(r_row + i, b_row + i, v, out + i);
   if (i < n) {
-    // The last pixels through zero-padded copies of the remaining columns, so no read leaves
-    // the row; only the lanes of real pixels are copied out.
     alignas(32) std::uint8_t r_tail[2 * kStep] = {};
     alignas(32) std::uint8_t b_tail[2 * kStep] = {};
     alignas(32) std::uint8_t lanes[kStep];
@@ -172,33 +182,18 @@ template <ColourForm kForm>
       r_tail[c] = r_row[i + c];
       b_tail[c] = b_row[i + c];
     }
-    classify32<kForm>(r_tail, b_tail, v, lanes);
+    any |= classify32<kForm>(r_tail, b_tail, v, lanes);
     for (int c = 0; c < n - i; ++c) out[i + c] = lanes[c];
-  }
-}
-
-void classify_row(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
-                  const ColourThresholds& t, std::uint8_t* out) {
-  int i = 0;
-  if (x_parity != 0) {
-    // Pixel 0 sits at an odd sensor column; from pixel 1 on the columns pair up as even/odd.
-    scalar_row_kernels().classify_row(r_row, b_row, 1, 1, t, out);
-    i = 1;
-  }
-  switch (t.form) {
-    case ColourForm::blue_low_red: classify_from<ColourForm::blue_low_red>(r_row, b_row, n, i, t, out); break;
-    case ColourForm::blue_low_green: classify_from<ColourForm::blue_low_green>(r_row, b_row, n, i, t, out); break;
-    case ColourForm::blue_only: classify_from<ColourForm::blue_only>(r_row, b_row, n, i, t, out); break;
-    case ColourForm::general: classify_from<ColourForm::general>(r_row, b_row, n, i, t, out); break;
   }
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_setzero_si256());
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n + 32), _mm256_setzero_si256());
+  return any;
 }
 
-int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, int n,
-               int min_neighbours, std::uint64_t* bits, int* dart_pixels) {
-  // sum >= need on unsigned bytes: max(sum, need) == sum.
-  const __m256i need = _mm256_set1_epi8(static_cast<char>(min_neighbours));
+// sum >= need on unsigned bytes: max(sum, need) == sum.
+[[gnu::always_inline]] inline int filter_row(const std::uint8_t* above, const std::uint8_t* here,
+                                             const std::uint8_t* below, int n, __m256i need, std::uint64_t* bits,
+                                             int* dart_pixels) {
   const __m256i zero = _mm256_setzero_si256();
   int kept = 0, dart_count = 0;
   const int words = (n + 63) / 64;
@@ -231,7 +226,33 @@ int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::u
   return kept;
 }
 
-constexpr RowKernels kAvx2{classify_row, filter_row};
+// One function per form, so each loop keeps its constants in registers (one loop holding all
+// four forms shared one frame and spilled them).
+template <ColourForm kForm>
+[[gnu::noinline]] PixelRowsTotals pixel_rows_of(const PixelRowsJob& job) {
+  const Vectors v = broadcast(*job.thresholds);
+  const __m256i need = _mm256_set1_epi8(static_cast<char>(job.min_neighbours));
+  const int n = job.width;
+  return run_pixel_rows(
+      job,
+      [&](const std::uint8_t* r_row, const std::uint8_t* b_row, std::uint8_t* out) {
+        return classify_row<kForm>(r_row, b_row, n, job.x_parity, *job.thresholds, v, out);
+      },
+      [&](const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, std::uint64_t* bits,
+          int* dart_pixels) { return filter_row(above, here, below, n, need, bits, dart_pixels); });
+}
+
+PixelRowsTotals pixel_rows(const PixelRowsJob& job) {
+  switch (job.thresholds->form) {
+    case ColourForm::blue_low_red: return pixel_rows_of<ColourForm::blue_low_red>(job);
+    case ColourForm::blue_low_green: return pixel_rows_of<ColourForm::blue_low_green>(job);
+    case ColourForm::blue_only: return pixel_rows_of<ColourForm::blue_only>(job);
+    case ColourForm::general: break;
+  }
+  return pixel_rows_of<ColourForm::general>(job);
+}
+
+constexpr RowKernels kAvx2{pixel_rows};
 
 }  // namespace
 

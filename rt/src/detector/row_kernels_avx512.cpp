@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "detector/pixel_rows_loop.hpp"
 #include "detector/row_kernels.hpp"
 
 namespace dartcatch::rt::detail {
@@ -106,20 +107,23 @@ template <ColourForm kForm>
 // 64 plane pixels starting at an even-parity column, stored as 0/1 bytes. A 16-bit word k of the
 // R row holds (R, G) of columns 2k, 2k+1 and of the B row (G, B): even pixel 2k takes R_k,
 // G_k + G'_k, B_k; odd pixel 2k+1 takes R_{k+1}, G_k + G'_{k+1}, B_k. Reads r and b at [0, 66).
-// `columns` < 66 reads only the first `columns` bytes (masked loads do not fault on the bytes
-// they skip), so the row's last pixels need no copy.
+// The tail variant reads only the bytes its masks select (masked loads do not fault on the
+// bytes they skip), so the row's last pixels need no copy. Returns false only when none of the
+// 64 is a dart pixel (true may still mean none: it is the filter's hint to skip a row).
+struct TailMasks {
+  __mmask64 first, next;  // bytes of r/b at [0, 64) and at [2, 66) the row holds
+};
+
 template <ColourForm kForm, bool kTail = false>
-[[gnu::always_inline]] inline void classify64(const std::uint8_t* r, const std::uint8_t* b, const Vectors& v,
-                                              std::uint8_t* out, int columns = 66) {
+[[gnu::always_inline]] inline bool classify64(const std::uint8_t* r, const std::uint8_t* b, const Vectors& v,
+                                              std::uint8_t* out, TailMasks tail = {}) {
   const __m512i low = _mm512_set1_epi16(0x00FF);
   __m512i r_words, r_next, b_words, b_next;
   if constexpr (kTail) {
-    const __mmask64 first = columns >= 64 ? ~0ull : (1ull << columns) - 1;
-    const __mmask64 next = columns - 2 >= 64 ? ~0ull : columns <= 2 ? 0ull : (1ull << (columns - 2)) - 1;
-    r_words = _mm512_maskz_loadu_epi8(first, r);
-    r_next = _mm512_maskz_loadu_epi8(next, r + 2);
-    b_words = _mm512_maskz_loadu_epi8(first, b);
-    b_next = _mm512_maskz_loadu_epi8(next, b + 2);
+    r_words = _mm512_maskz_loadu_epi8(tail.first, r);
+    r_next = _mm512_maskz_loadu_epi8(tail.next, r + 2);
+    b_words = _mm512_maskz_loadu_epi8(tail.first, b);
+    b_next = _mm512_maskz_loadu_epi8(tail.next, b + 2);
   } else {
     r_words = _mm512_loadu_si512(r);
     r_next = _mm512_loadu_si512(r + 2);
@@ -138,7 +142,7 @@ template <ColourForm kForm, bool kTail = false>
                                                         v.half_chroma_min);
     if (maybe == 0) {
       _mm512_storeu_si512(out, _mm512_setzero_si512());
-      return;
+      return false;
     }
   }
   const __m512i red = _mm512_and_si512(r_words, low);
@@ -159,41 +163,54 @@ template <ColourForm kForm, bool kTail = false>
   // Even pixels are the low byte of each word, odd ones the high byte.
   _mm512_storeu_si512(out, _mm512_or_si512(_mm512_maskz_mov_epi16(even, _mm512_set1_epi16(0x0001)),
                                            _mm512_maskz_mov_epi16(odd, _mm512_set1_epi16(0x0100))));
+  return (even | odd) != 0;
 }
 
-// One function per form, not inlined into classify_row, so each loop keeps its constants in
-// registers (inlined together, the four loops shared one frame and spilled them).
+// How a window's plane rows split into 64-pixel steps; the same for every row of a window.
+struct RowShape {
+  int n;         // plane pixels per row
+  int start;     // 1 when pixel 0 sits at an odd sensor column (done by the scalar code)
+  int body_end;  // steps start below this: each reads columns [i, i + 66), inside [0, n]
+  int tail;      // where the masked last step starts (n when there is none)
+  TailMasks masks;
+};
+
+RowShape row_shape(int n, int x_parity) {
+  RowShape shape{n, x_parity != 0 ? 1 : 0, 0, 0, {}};
+  int i = shape.start;
+  while (i + kStep + 1 <= n) i += kStep;
+  shape.body_end = i;
+  shape.tail = i;
+  const int columns = n + 1 - i;  // 1..65 bytes of each row remain
+  shape.masks.first = columns >= 64 ? ~0ull : (1ull << columns) - 1;
+  shape.masks.next = columns - 2 >= 64 ? ~0ull : columns <= 2 ? 0ull : (1ull << (columns - 2)) - 1;
+  return shape;
+}
+
+// One plane row: the steps, then the last pixels through masked loads, whose lanes past the
+// row compute garbage that the final zero store overwrites. Returns false only when the row
+// has no dart pixel.
 template <ColourForm kForm>
-[[gnu::noinline]] void classify_from(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int i,
-                                     const ColourThresholds& t, std::uint8_t* out) {
-  const Vectors v = broadcast(t);
-  // The vector body reads columns [i, i + 66): it runs while that stays inside [0, n].
-  for (; i + kStep + 1 <= n; i += kStep) classify64<kForm>(r_row + i, b_row + i, v, out + i);
-  // The last pixels: the lanes past the row compute garbage that the caller's final zero
-  // store overwrites.
-  if (i < n) classify64<kForm, true>(r_row + i, b_row + i, v, out + i, n + 1 - i);
-}
-
-void classify_row(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
-                  const ColourThresholds& t, std::uint8_t* out) {
-  int i = 0;
-  if (x_parity != 0) {
+[[gnu::always_inline]] inline bool classify_row(const std::uint8_t* r_row, const std::uint8_t* b_row,
+                                                const RowShape& shape, const ColourThresholds& t,
+                                                const Vectors& v, std::uint8_t* out) {
+  bool any = false;
+  if (shape.start != 0) {
     // Pixel 0 sits at an odd sensor column; from pixel 1 on the columns pair up as even/odd.
-    scalar_row_kernels().classify_row(r_row, b_row, 1, 1, t, out);
-    i = 1;
+    classify_pixels_scalar(r_row, b_row, 1, 1, t, out);
+    any = out[0] != 0;
   }
-  switch (t.form) {
-    case ColourForm::blue_low_red: classify_from<ColourForm::blue_low_red>(r_row, b_row, n, i, t, out); break;
-    case ColourForm::blue_low_green: classify_from<ColourForm::blue_low_green>(r_row, b_row, n, i, t, out); break;
-    case ColourForm::blue_only: classify_from<ColourForm::blue_only>(r_row, b_row, n, i, t, out); break;
-    case ColourForm::general: classify_from<ColourForm::general>(r_row, b_row, n, i, t, out); break;
+  for (int i = shape.start; i < shape.body_end; i += kStep) any |= classify64<kForm>(r_row + i, b_row + i, v, out + i);
+  if (shape.tail < shape.n) {
+    any |= classify64<kForm, true>(r_row + shape.tail, b_row + shape.tail, v, out + shape.tail, shape.masks);
   }
-  _mm512_storeu_si512(out + n, _mm512_setzero_si512());
+  _mm512_storeu_si512(out + shape.n, _mm512_setzero_si512());
+  return any;
 }
 
-int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, int n,
-               int min_neighbours, std::uint64_t* bits, int* dart_pixels) {
-  const __m512i need = _mm512_set1_epi8(static_cast<char>(min_neighbours));
+[[gnu::always_inline]] inline int filter_row(const std::uint8_t* above, const std::uint8_t* here,
+                                             const std::uint8_t* below, int n, __m512i need, std::uint64_t* bits,
+                                             int* dart_pixels) {
   int kept = 0, dart_count = 0;
   for (int i = 0, word = 0; i < n; i += 64, ++word) {
     const __m512i centre = _mm512_loadu_si512(here + i);
@@ -220,7 +237,34 @@ int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::u
   return kept;
 }
 
-constexpr RowKernels kAvx512{classify_row, filter_row};
+// One function per form, so each loop keeps its constants in registers (one loop holding all
+// four forms shared one frame and spilled them).
+template <ColourForm kForm>
+[[gnu::noinline]] PixelRowsTotals pixel_rows_of(const PixelRowsJob& job) {
+  const Vectors v = broadcast(*job.thresholds);
+  const __m512i need = _mm512_set1_epi8(static_cast<char>(job.min_neighbours));
+  const int n = job.width;
+  const RowShape shape = row_shape(n, job.x_parity);
+  return run_pixel_rows(
+      job,
+      [&](const std::uint8_t* r_row, const std::uint8_t* b_row, std::uint8_t* out) {
+        return classify_row<kForm>(r_row, b_row, shape, *job.thresholds, v, out);
+      },
+      [&](const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, std::uint64_t* bits,
+          int* dart_pixels) { return filter_row(above, here, below, n, need, bits, dart_pixels); });
+}
+
+PixelRowsTotals pixel_rows(const PixelRowsJob& job) {
+  switch (job.thresholds->form) {
+    case ColourForm::blue_low_red: return pixel_rows_of<ColourForm::blue_low_red>(job);
+    case ColourForm::blue_low_green: return pixel_rows_of<ColourForm::blue_low_green>(job);
+    case ColourForm::blue_only: return pixel_rows_of<ColourForm::blue_only>(job);
+    case ColourForm::general: break;
+  }
+  return pixel_rows_of<ColourForm::general>(job);
+}
+
+constexpr RowKernels kAvx512{pixel_rows};
 
 }  // namespace
 

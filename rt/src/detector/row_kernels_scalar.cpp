@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "detector/pixel_rows_loop.hpp"
 #include "detector/row_kernels.hpp"
 
 namespace dartcatch::rt::detail {
@@ -32,18 +33,6 @@ bool is_dart(int r2, int g2, int b2, const ColourThresholds& t) {
   return dart;
 }
 
-void classify_row(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
-                  const ColourThresholds& t, std::uint8_t* out) {
-  for (int i = 0; i < n; ++i) {
-    const int px = (i + x_parity) & 1;
-    const int r2 = 2 * r_row[i + px];
-    const int g2 = r_row[i + 1 - px] + b_row[i + px];
-    const int b2 = 2 * b_row[i + 1 - px];
-    out[i] = is_dart(r2, g2, b2, t) ? 1 : 0;
-  }
-  std::memset(out + n, 0, 64);
-}
-
 int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, int n,
                int min_neighbours, std::uint64_t* bits, int* dart_pixels) {
   int count = 0;
@@ -61,9 +50,34 @@ int filter_row(const std::uint8_t* above, const std::uint8_t* here, const std::u
   return count;
 }
 
-constexpr RowKernels kScalar{classify_row, filter_row};
+PixelRowsTotals pixel_rows(const PixelRowsJob& job) {
+  const ColourThresholds& t = *job.thresholds;
+  const int n = job.width;
+  return run_pixel_rows(
+      job,
+      [&](const std::uint8_t* r_row, const std::uint8_t* b_row, std::uint8_t* out) {
+        classify_pixels_scalar(r_row, b_row, n, job.x_parity, t, out);
+        std::memset(out + n, 0, 64);
+        return true;  // the filter finds empty rows itself
+      },
+      [&](const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below, std::uint64_t* bits,
+          int* dart_pixels) { return filter_row(above, here, below, n, job.min_neighbours, bits, dart_pixels); });
+}
+
+constexpr RowKernels kScalar{pixel_rows};
 
 }  // namespace
+
+void classify_pixels_scalar(const std::uint8_t* r_row, const std::uint8_t* b_row, int n, int x_parity,
+                            const ColourThresholds& t, std::uint8_t* out) {
+  for (int i = 0; i < n; ++i) {
+    const int px = (i + x_parity) & 1;
+    const int r2 = 2 * r_row[i + px];
+    const int g2 = r_row[i + 1 - px] + b_row[i + px];
+    const int b2 = 2 * b_row[i + 1 - px];
+    out[i] = is_dart(r2, g2, b2, t) ? 1 : 0;
+  }
+}
 
 const RowKernels& scalar_row_kernels() { return kScalar; }
 

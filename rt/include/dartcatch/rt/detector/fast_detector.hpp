@@ -74,6 +74,7 @@ class FastDetector {
   std::vector<std::uint8_t> mask_rows_;
   std::size_t mask_stride_ = 0;
   std::vector<std::uint64_t> filtered_bits_;
+  std::vector<std::int32_t> kept_per_row_;  // filtered pixels of each plane row
   // Integral image rows, stored only when a row adds filtered pixels: integral row y (entries
   // for [0, y) rows) is integral_rows_[row_of_[y]].
   std::vector<std::int32_t> integral_rows_;
