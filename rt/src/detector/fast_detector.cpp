@@ -57,18 +57,23 @@ void read_first_rows(const BayerView& image, int rows) {
 
 }  // namespace
 
-// The fast detector's filtered plane for the shared candidate search.
+// The fast detector's filtered plane for the shared candidate search. Its integral rows cover
+// only the columns [span.lo, span.hi] of the filtered pixels' span: left of it every integral
+// value is 0 and right of it every value is the one at span.hi, so a clamped column reads the
+// exact value.
 class FastPlane {
  public:
   FastPlane(const std::uint64_t* bits, std::size_t words_per_row, const std::int32_t* rows,
-            const std::int32_t* row_of, int w, int h)
-      : bits_(bits), words_per_row_(words_per_row), rows_(rows), row_of_(row_of), w_(w), h_(h) {}
+            const std::int32_t* row_of, FastDetector::ColumnSpan span, int w, int h)
+      : bits_(bits), words_per_row_(words_per_row), rows_(rows), row_of_(row_of), span_(span), w_(w), h_(h) {}
   int width() const { return w_; }
   int height() const { return h_; }
   int count(const detail::PlaneRect& r) const {
     const std::int32_t* top = row(r.y0);
     const std::int32_t* bottom = row(r.y1);
-    return bottom[r.x1] - bottom[r.x0] - top[r.x1] + top[r.x0];
+    const int x0 = column(r.x0);
+    const int x1 = column(r.x1);
+    return bottom[x1] - bottom[x0] - top[x1] + top[x0];
   }
   template <class F>
   void for_each_filtered(int j, int x0, int x1, F&& f) const {
@@ -86,13 +91,15 @@ class FastPlane {
   }
 
  private:
+  int column(int x) const { return std::clamp(x, span_.lo, span_.hi) - span_.lo; }
   const std::int32_t* row(int y) const {
-    return rows_ + static_cast<std::size_t>(row_of_[y]) * static_cast<std::size_t>(w_ + 1);
+    return rows_ + static_cast<std::size_t>(row_of_[y]) * static_cast<std::size_t>(span_.hi - span_.lo + 1);
   }
   const std::uint64_t* bits_;
   std::size_t words_per_row_;
   const std::int32_t* rows_;
   const std::int32_t* row_of_;
+  FastDetector::ColumnSpan span_;
   int w_, h_;
 };
 
@@ -111,6 +118,7 @@ FastDetector::FastDetector(const DetectorConfig& config, int max_width, int max_
   integral_rows_.assign((plane_h + 1) * (plane_w + 1), 0);
   row_of_.assign(plane_h + 1, 0);
   kept_per_row_.assign(std::max<std::size_t>(plane_h, 1), 0);
+  column_any_.assign(std::max<std::size_t>((plane_w + 63) / 64, 1), 0);
   thresholds_ = std::make_unique<detail::ColourThresholds>(detail::make_colour_thresholds(config));
   // The filter compares a 0..9 count: "at least k" for k <= 0 keeps every dart pixel, k >= 10 none.
   min_neighbours_ = std::clamp(config.min_neighbours, 0, 10);
@@ -131,7 +139,7 @@ std::span<const Candidate> FastDetector::detect(const BayerView& image) {
   words_per_row_ = (static_cast<std::size_t>(plane_w_) + 63) / 64;
 
   run_pixel_stages(image);
-  const FastPlane plane(filtered_bits_.data(), words_per_row_, integral_rows_.data(), row_of_.data(),
+  const FastPlane plane(filtered_bits_.data(), words_per_row_, integral_rows_.data(), row_of_.data(), span_,
                         plane_w_, plane_h_);
   return search_->run(plane, image.offset_x, image.offset_y, stats_);
 }
@@ -156,7 +164,8 @@ void FastDetector::run_pixel_stages(const BayerView& image) {
   const detail::PixelRowsTotals totals = kernels_->pixel_rows(job);
 
   // Integral row 0 is all zeros; rows without filtered pixels share the row above them.
-  std::fill_n(integral_rows_.begin(), plane_w_ + 1, 0);
+  span_ = filtered_span();
+  std::fill_n(integral_rows_.begin(), span_.hi - span_.lo + 1, 0);
   stored_rows_ = 1;
   row_of_[0] = 0;
   for (int j = 0; j < plane_h_; ++j) {
@@ -170,35 +179,54 @@ void FastDetector::run_pixel_stages(const BayerView& image) {
   stats_.filtered_pixels = totals.filtered_pixels;
 }
 
+FastDetector::ColumnSpan FastDetector::filtered_span() {
+  // Which columns hold a filtered pixel in any row: the OR of the rows that kept one.
+  std::uint64_t* any = column_any_.data();
+  std::fill_n(any, words_per_row_, 0);
+  for (int j = 0; j < plane_h_; ++j) {
+    if (kept_per_row_[static_cast<std::size_t>(j)] == 0) continue;
+    const std::uint64_t* words = filtered_bits_.data() + static_cast<std::size_t>(j) * words_per_row_;
+    for (std::size_t w = 0; w < words_per_row_; ++w) any[w] |= words[w];
+  }
+  int lo = -1, hi = -1;
+  for (std::size_t w = 0; w < words_per_row_; ++w) {
+    if (any[w] == 0) continue;
+    const int base = static_cast<int>(w) * 64;
+    if (lo < 0) lo = base + std::countr_zero(any[w]);
+    hi = base + 63 - std::countl_zero(any[w]);
+  }
+  if (lo < 0) return {0, 0};  // nothing filtered: every count is 0
+  return {lo, hi + 1};
+}
+
 void FastDetector::append_integral_row(int j) {
-  const std::size_t stride = static_cast<std::size_t>(plane_w_) + 1;
+  const std::size_t stride = static_cast<std::size_t>(span_.hi - span_.lo) + 1;
   const std::int32_t* above = integral_rows_.data() + static_cast<std::size_t>(row_of_[j]) * stride;
   std::int32_t* here = integral_rows_.data() + static_cast<std::size_t>(stored_rows_) * stride;
   row_of_[j + 1] = stored_rows_++;
   const std::uint64_t* words = filtered_bits_.data() + static_cast<std::size_t>(j) * words_per_row_;
-  // here[x] = above[x] + (filtered pixels of row j in [0, x)); the run is constant across empty
-  // words, which a filtered plane mostly has.
+  // here[k] is integral column span.lo + k: above[k] + (filtered pixels of row j in
+  // [span.lo, span.lo + k)), none lying left of the span. 64 columns at a time from span.lo
+  // (a funnel of two words), a byte at a time inside: the table gives the 8 running counts of a
+  // byte, so the inner loop is eight independent adds.
   here[0] = above[0];
   std::int32_t run = 0;
-  for (std::size_t w = 0; w < words_per_row_; ++w) {
-    const int base = static_cast<int>(w) * 64;
-    const int end = std::min(base + 64, plane_w_);
-    std::uint64_t word = words[w];
-    if (word == 0) {
-      for (int x = base; x < end; ++x) here[x + 1] = above[x + 1] + run;
-      continue;
-    }
-    // A byte at a time: the table gives the 8 running counts inside the byte, so the inner
-    // loop is eight independent adds (a dart's rows made a bit-by-bit loop a third of a
-    // 128x128 window's time).
-    for (int x = base; x < end; x += 8, word >>= 8) {
+  const int columns = span_.hi - span_.lo;
+  for (int c = 0; c < columns; c += 64) {
+    const int x = span_.lo + c;
+    const std::size_t w = static_cast<std::size_t>(x >> 6);
+    const int shift = x & 63;
+    std::uint64_t word = words[w] >> shift;
+    if (shift != 0 && w + 1 < words_per_row_) word |= words[w + 1] << (64 - shift);
+    const int end = std::min(c + 64, columns);
+    for (int k = c; k < end; k += 8, word >>= 8) {
       const auto byte = static_cast<std::uint8_t>(word & 0xFFu);
       const std::array<std::uint8_t, 8>& counts = kRunningCounts[byte];
-      if (end - x >= 8) {
+      if (end - k >= 8) {
         // A whole byte: a fixed count, so the compiler makes it a few vector adds.
-        for (std::size_t k = 0; k < 8; ++k) here[x + 1 + k] = above[x + 1 + k] + run + counts[k];
+        for (std::size_t b = 0; b < 8; ++b) here[k + 1 + b] = above[k + 1 + b] + run + counts[b];
       } else {
-        for (int k = 0; k < end - x; ++k) here[x + 1 + k] = above[x + 1 + k] + run + counts[static_cast<std::size_t>(k)];
+        for (int b = 0; b < end - k; ++b) here[k + 1 + b] = above[k + 1 + b] + run + counts[static_cast<std::size_t>(b)];
       }
       run += counts[7];
     }

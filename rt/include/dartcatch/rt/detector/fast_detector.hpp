@@ -56,8 +56,16 @@ class FastDetector {
     return ((filtered_bits_[static_cast<std::size_t>(j) * words_per_row_ + (i >> 6)] >> (i & 63)) & 1u) != 0;
   }
 
+ public:
+  // Integral columns [lo, hi] of the last plane: from its first filtered column to one past
+  // its last ({0, 0} when none); the integral rows hold only these.
+  struct ColumnSpan {
+    int lo, hi;
+  };
+
  private:
   void run_pixel_stages(const BayerView& image);
+  ColumnSpan filtered_span();
   void append_integral_row(int j);
 
   DetectorConfig config_;
@@ -75,11 +83,13 @@ class FastDetector {
   std::size_t mask_stride_ = 0;
   std::vector<std::uint64_t> filtered_bits_;
   std::vector<std::int32_t> kept_per_row_;  // filtered pixels of each plane row
-  // Integral image rows, stored only when a row adds filtered pixels: integral row y (entries
-  // for [0, y) rows) is integral_rows_[row_of_[y]].
+  std::vector<std::uint64_t> column_any_;   // one plane row of words: columns filtered in any row
+  // Integral image rows, stored only when a row adds filtered pixels and only over span_:
+  // integral row y (entries for [0, y) rows) is integral_rows_[row_of_[y]].
   std::vector<std::int32_t> integral_rows_;
   std::vector<std::int32_t> row_of_;
   int stored_rows_ = 0;
+  ColumnSpan span_{0, 0};
   std::unique_ptr<detail::CandidateSearch> search_;
 };
 
