@@ -71,7 +71,7 @@ std::expected<Observer, ObserveError> Observer::observe(const std::string& name)
     close(fd);
     return refuse(kind, name, refused);
   }
-  // Everything up to the payloads: header, tables, latest state, telemetry. Pixels are not needed.
+  // Everything up to the payloads: header, tables, latest state, telemetry, CAN TX. Pixels are not needed.
   void* p = mmap(nullptr, wanted, PROT_READ, MAP_SHARED, fd, 0);
   const int e = errno;
   close(fd);

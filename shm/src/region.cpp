@@ -79,6 +79,7 @@ void initialise(std::byte* base, const SegmentConfig& config) {
   h->free_list_head.store(0, std::memory_order_relaxed);
   ::new (base + l.latest_state) detail::LatestBlock();
   TelemetryRing::construct_at(base + l.telemetry, config.telemetry_capacity);
+  CanTxRing::construct_at(base + l.can_tx, config.telemetry_capacity);
   h->creation_id = fresh_creation_id();
   h->producer_pid = getpid();
   h->state.store(SegmentState::live, std::memory_order_release);

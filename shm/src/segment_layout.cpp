@@ -42,7 +42,8 @@ SegmentLayout compute_layout(const SegmentConfig& c) {
   l.frame_headers = round_up(l.slot_control + c.slot_count * sizeof(detail::SlotControl), cache_line);
   l.latest_state = round_up(l.frame_headers + c.slot_count * sizeof(FrameHeader), cache_line);
   l.telemetry = round_up(l.latest_state + sizeof(detail::LatestBlock), cache_line);
-  l.payloads = round_up(l.telemetry + TelemetryRing::bytes_for(c.telemetry_capacity), page_bytes);
+  l.can_tx = round_up(l.telemetry + TelemetryRing::bytes_for(c.telemetry_capacity), cache_line);
+  l.payloads = round_up(l.can_tx + CanTxRing::bytes_for(c.telemetry_capacity), page_bytes);
   l.payload_stride = round_up(c.max_frame_bytes, page_bytes);
   l.total_bytes = l.payloads + c.slot_count * l.payload_stride;
   return l;
@@ -55,6 +56,7 @@ void write_identity(SegmentHeader& h, const SegmentConfig& config) {
   h.frame_header_bytes = sizeof(FrameHeader);
   h.latest_state_bytes = sizeof(LatestState);
   h.telemetry_entry_bytes = sizeof(StageTimestamps);
+  h.can_tx_entry_bytes = sizeof(CanTxStamp);
   h.config = config;
   h.layout = compute_layout(config);
 }
@@ -68,6 +70,7 @@ Result<void> check_compatible(const SegmentHeader& found, std::uint64_t segment_
   compare(diffs, "frame_header_bytes", found.frame_header_bytes, sizeof(FrameHeader));
   compare(diffs, "latest_state_bytes", found.latest_state_bytes, sizeof(LatestState));
   compare(diffs, "telemetry_entry_bytes", found.telemetry_entry_bytes, sizeof(StageTimestamps));
+  compare(diffs, "can_tx_entry_bytes", found.can_tx_entry_bytes, sizeof(CanTxStamp));
   if (!diffs.empty()) return fail("incompatible segment layout: " + diffs);
   if (expected != nullptr) {
     compare(diffs, "slot_count", found.config.slot_count, expected->slot_count);

@@ -113,11 +113,14 @@ void CanSink::try_drain() noexcept {
   }
 }
 
-void CanSink::remember_sent(const CanFrame& frame, std::int64_t trigger_ns) noexcept {
+void CanSink::remember_sent(const CanFrame& frame, const setpoint::Setpoint& setpoint) noexcept {
   const std::size_t i = sent_next_.fetch_add(1, std::memory_order_relaxed) % kSentRecords;
   SentRecord& r = sent_records_[i];
   r.key.store(0, std::memory_order_relaxed);
-  r.trigger_ns.store(trigger_ns, std::memory_order_release);
+  r.trigger_ns.store(setpoint.trigger_ns, std::memory_order_release);
+  r.trigger_sequence.store(setpoint.trigger_sequence, std::memory_order_release);
+  r.handed_ns.store(setpoint.made_ns, std::memory_order_release);
+  r.setpoint_sequence.store(setpoint.sequence, std::memory_order_release);
   r.key.store(record_key(frame), std::memory_order_release);
 }
 
@@ -147,7 +150,7 @@ void CanSink::drain_locked() noexcept {
     const CanFrame frame = encode_setpoint(setpoint_fields(*held_, now, setpoint_counter_), config_.ids.setpoint, config_.fd);
     // On record before the send: the kernel queues the frame's TX stamp during send(), and the
     // service thread may read it before send() has even returned here.
-    remember_sent(frame, held_->trigger_ns);
+    remember_sent(frame, *held_);
     const SendResult r = port_->send(frame);
     switch (r.status) {
       case SendStatus::sent:
@@ -282,16 +285,44 @@ void CanSink::handle_stamp(const TxStamp& s) {
   const std::uint64_t key = record_key(s.frame);
   for (SentRecord& r : sent_records_) {
     if (r.key.load(std::memory_order_acquire) != key) continue;
-    const std::int64_t trigger_ns = r.trigger_ns.load(std::memory_order_acquire);
+    setpoint::TransmitStamp stamp;
+    stamp.trigger_ns = r.trigger_ns.load(std::memory_order_acquire);
+    stamp.trigger_sequence = r.trigger_sequence.load(std::memory_order_acquire);
+    stamp.handed_ns = r.handed_ns.load(std::memory_order_acquire);
+    stamp.setpoint_sequence = r.setpoint_sequence.load(std::memory_order_acquire);
     if (r.key.load(std::memory_order_relaxed) != key) continue;  // overwritten meanwhile
-    std::lock_guard lock(mutex_);
-    ++stats_.tx_stamps;
-    if (s.hardware_ns != 0) ++stats_.tx_hardware_stamps;
-    if (trigger_ns != 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(s.software_ns - trigger_ns);
+    stamp.transmit_ns = s.software_ns;
+    stamp.hardware_stamp = s.hardware_ns != 0;
+    {
+      std::lock_guard lock(mutex_);
+      ++stats_.tx_stamps;
+      if (s.hardware_ns != 0) ++stats_.tx_hardware_stamps;
+      if (stamp.trigger_ns != 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(s.software_ns - stamp.trigger_ns);
+    }
+    std::lock_guard lock(listener_mutex_);
+    if (listener_ != nullptr) listener_->on_transmitted(stamp);
     return;
   }
   std::lock_guard lock(mutex_);
   ++stats_.tx_stamps_unmatched;
+}
+
+bool CanSink::set_transmit_listener(setpoint::TransmitListener* listener) noexcept {
+  std::lock_guard lock(listener_mutex_);
+  listener_ = listener;
+  return true;
+}
+
+void CanSink::report_counts() noexcept {
+  setpoint::TransmitCounts counts;
+  counts.sent = sent_.load(std::memory_order_relaxed);
+  {
+    std::lock_guard lock(mutex_);
+    counts.stamped = stats_.tx_stamps;
+    counts.unmatched = stats_.tx_stamps_unmatched;
+  }
+  std::lock_guard lock(listener_mutex_);
+  if (listener_ != nullptr) listener_->on_counts(counts);
 }
 
 void CanSink::run() noexcept {
@@ -353,7 +384,13 @@ void CanSink::run() noexcept {
     }
     drain_locked();
     unlock_tx();
+    report_counts();
   }
+  // What the last round sent may still be stamped: read the stamps once more before leaving.
+  if (port_ && !lost_device_) {
+    while (auto s = port_->tx_stamp()) handle_stamp(*s);
+  }
+  report_counts();
 }
 
 CanSinkStats CanSink::stats() const {

@@ -94,12 +94,21 @@ Result<std::unique_ptr<LivePipeline>> LivePipeline::create(const LivePipelineCon
   s.roi = std::make_unique<RoiPredictor>(config.roi, s.models);
   s.pairing = std::make_unique<StereoPairing>(s.camera_count, config.pairing.max_wait_ns);
   s.frame_log = std::make_unique<FrameLog>(config.frame_log_capacity);
+  // Last, so no failure above leaves the sink calling into a pipeline that was never made.
+  s.transmit_telemetry = std::make_unique<TransmitTelemetry>(s.publishers[0].can_tx(), s.publishers[0].can_tx_counters());
+  if (sink.set_transmit_listener(s.transmit_telemetry.get())) {
+    s.publishers[0].can_tx_counters().active.store(1, std::memory_order_release);
+  }
   return std::unique_ptr<LivePipeline>(new LivePipeline(std::move(state)));
 }
 
 LivePipeline::LivePipeline(std::unique_ptr<State> state) : state_(std::move(state)) {}
 
-LivePipeline::~LivePipeline() { stop(); }
+// The sink outlives the pipeline and may still be sending: it lets go of the segment first.
+LivePipeline::~LivePipeline() {
+  stop();
+  state_->sink->set_transmit_listener(nullptr);
+}
 
 Result<PipelineStartReport> LivePipeline::start() {
   State& s = *state_;

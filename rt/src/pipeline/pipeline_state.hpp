@@ -17,6 +17,7 @@
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/rt/pipeline/trigger_accounting.hpp"
 #include "dartcatch/rt/pipeline/roi_predictor.hpp"
+#include "dartcatch/rt/pipeline/transmit_telemetry.hpp"
 #include "dartcatch/rt/runtime/clock.hpp"
 #include "dartcatch/rt/runtime/hot_path.hpp"
 #include "dartcatch/rt/stereo_tracker.hpp"
@@ -69,6 +70,8 @@ struct LivePipeline::State {
   std::vector<camera::Camera*> cameras;
   std::vector<CameraModel> models;
   setpoint::SetpointSink* sink = nullptr;
+  // The sink's transmit stamps into camera 0's segment (its service thread writes; none of ours).
+  std::unique_ptr<TransmitTelemetry> transmit_telemetry;
   int camera_count = 0;
   int worker_count = 0;
 

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "dartcatch/shm/can_tx_ring.hpp"
 #include "dartcatch/shm/frame_header.hpp"
 #include "dartcatch/shm/latest_state.hpp"
 #include "dartcatch/shm/region.hpp"
@@ -58,6 +59,7 @@ class ChannelView {
   std::byte* payload(std::uint32_t slot) const noexcept { return payloads + slot * payload_stride; }
   LatestBlock& latest() const noexcept { return *region.at<LatestBlock>(region.layout().latest_state); }
   TelemetryRing& telemetry() const noexcept { return *region.at<TelemetryRing>(region.layout().telemetry); }
+  CanTxRing& can_tx() const noexcept { return *region.at<CanTxRing>(region.layout().can_tx); }
 
   // Treiber stack of free slot indices; the head carries a tag against ABA. Lock-free, any process.
   bool pop_free(std::uint32_t& slot) noexcept {

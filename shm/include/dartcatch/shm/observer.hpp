@@ -8,6 +8,7 @@
 #include <string>
 
 #include "dartcatch/drivers/error.hpp"
+#include "dartcatch/shm/can_tx_ring.hpp"
 #include "dartcatch/shm/latest_state.hpp"
 #include "dartcatch/shm/segment_layout.hpp"
 #include "dartcatch/shm/seqlock.hpp"
@@ -39,6 +40,10 @@ class Observer {
   const TelemetryRing& telemetry() const noexcept {
     return *reinterpret_cast<const TelemetryRing*>(base_ + header().layout.telemetry);
   }
+  const CanTxRing& can_tx() const noexcept {
+    return *reinterpret_cast<const CanTxRing*>(base_ + header().layout.can_tx);
+  }
+  const CanTxCounters& can_tx_counters() const noexcept { return header().can_tx; }
   const SeqlockBlock<LatestState>& latest_state() const noexcept {
     return *reinterpret_cast<const SeqlockBlock<LatestState>*>(base_ + header().layout.latest_state);
   }

@@ -125,6 +125,9 @@ class Publisher {
 
   detail::LatestBlock& latest_state() const noexcept { return view_->latest(); }
   TelemetryRing& telemetry() const noexcept { return view_->telemetry(); }
+  // The setpoint sink's CAN transmit stamps and counts (one writer: its service thread).
+  CanTxRing& can_tx() const noexcept { return view_->can_tx(); }
+  CanTxCounters& can_tx_counters() const noexcept { return view_->header->can_tx; }
   const SegmentCounters& counters() const noexcept { return view_->header->counters; }
   // The producer writes its camera's stream statistics here (one writer).
   CameraStreamCounters& camera_counters() const noexcept { return view_->header->camera; }

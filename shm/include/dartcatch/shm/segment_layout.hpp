@@ -2,17 +2,19 @@
 // The byte layout of one frame-transport segment. Everything is at an offset from the segment
 // base (never a pointer), so every process maps it at any address. Order:
 //   SegmentHeader | reader table | reader rings | slot control | frame headers |
-//   latest-state seqlock | telemetry ring | payloads (page aligned, one per slot)
+//   latest-state seqlock | telemetry ring | CAN TX ring | payloads (page aligned, one per slot)
 #include <atomic>
 #include <cstdint>
 #include <string>
 
 #include "dartcatch/drivers/error.hpp"
+#include "dartcatch/shm/can_tx_ring.hpp"
 
 namespace dartcatch::shm {
 
 inline constexpr std::uint64_t segment_magic = 0x4443534d46524d31ull;  // "DCSMFRM1"
-inline constexpr std::uint32_t layout_version = 3;  // 2: CameraStreamCounters in the header; 3: StageTimestamps cameras/flags
+inline constexpr std::uint32_t layout_version = 4;  // 2: CameraStreamCounters in the header; 3: StageTimestamps cameras/flags;
+                                                    // 4: CAN TX ring and CanTxCounters
 inline constexpr std::uint32_t max_readers_limit = 31;  // bit 31 of a slot's holders = producer
 
 struct SegmentConfig {
@@ -20,7 +22,7 @@ struct SegmentConfig {
   std::uint32_t max_frame_bytes = 1 << 20;
   std::uint32_t max_readers = 8;
   std::uint32_t reader_ring_capacity = 16;  // power of two
-  std::uint32_t telemetry_capacity = 1024;
+  std::uint32_t telemetry_capacity = 1024;  // also the CAN TX ring's: at most one setpoint per trigger
 
   bool operator==(const SegmentConfig&) const = default;
 };
@@ -30,7 +32,7 @@ Result<void> validate(const SegmentConfig& config);
 
 struct SegmentLayout {
   std::uint64_t reader_table = 0, reader_rings = 0, reader_ring_stride = 0, slot_control = 0,
-                frame_headers = 0, latest_state = 0, telemetry = 0, payloads = 0,
+                frame_headers = 0, latest_state = 0, telemetry = 0, can_tx = 0, payloads = 0,
                 payload_stride = 0, total_bytes = 0;
   bool operator==(const SegmentLayout&) const = default;
 };
@@ -75,7 +77,7 @@ struct alignas(64) SegmentHeader {
   std::uint32_t frame_header_bytes = 0;
   std::uint32_t latest_state_bytes = 0;
   std::uint32_t telemetry_entry_bytes = 0;
-  std::uint32_t reserved = 0;
+  std::uint32_t can_tx_entry_bytes = 0;
   SegmentConfig config;
   SegmentLayout layout;
   std::uint64_t creation_id = 0;  // differs for every create(); readers notice a restart
@@ -85,6 +87,7 @@ struct alignas(64) SegmentHeader {
   alignas(64) std::atomic<std::uint64_t> free_list_head{0};  // (tag << 32) | slot index
   alignas(64) SegmentCounters counters;
   alignas(64) CameraStreamCounters camera;
+  alignas(64) CanTxCounters can_tx;
 };
 
 // Fills the identity fields that attach() compares (not the state, ids or counters).

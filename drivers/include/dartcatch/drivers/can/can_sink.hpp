@@ -95,6 +95,9 @@ class CanSink final : public setpoint::SetpointSink {
 
   void offer(const setpoint::Setpoint& setpoint) noexcept override;
   setpoint::SinkCounters counters() const noexcept override;
+  // Each setpoint frame's matched transmit stamp goes to the listener from the service thread,
+  // and the counts after every service round (and once more when the thread ends).
+  bool set_transmit_listener(setpoint::TransmitListener* listener) noexcept override;
 
   CanSinkStats stats() const;
   RobotStatusSnapshot robot_status() const;
@@ -114,7 +117,8 @@ class CanSink final : public setpoint::SetpointSink {
   void handle_stamp(const TxStamp& s);
   void send_heartbeat_locked(std::int64_t now);
   void send_sim_clock_locked(std::int64_t now);
-  void remember_sent(const CanFrame& frame, std::int64_t trigger_ns) noexcept;
+  void remember_sent(const CanFrame& frame, const setpoint::Setpoint& setpoint) noexcept;
+  void report_counts() noexcept;
   void note_problem(std::string text);
   std::uint8_t current_faults(std::int64_t now) const noexcept;
 
@@ -133,7 +137,8 @@ class CanSink final : public setpoint::SetpointSink {
   // thread): key = id, CRC byte and counter byte; a seqlock per slot.
   struct SentRecord {
     std::atomic<std::uint64_t> key{0};
-    std::atomic<std::int64_t> trigger_ns{0};
+    std::atomic<std::int64_t> trigger_ns{0}, trigger_sequence{0}, handed_ns{0};
+    std::atomic<std::uint32_t> setpoint_sequence{0};
   };
   static constexpr std::size_t kSentRecords = 32;
   SentRecord sent_records_[kSentRecords];
@@ -153,6 +158,9 @@ class CanSink final : public setpoint::SetpointSink {
   RobotStatusSnapshot robot_;
   std::string last_problem_;
   std::vector<std::int64_t> latencies_;
+  // Held by the service thread while it calls the listener, and by set_transmit_listener().
+  std::mutex listener_mutex_;
+  setpoint::TransmitListener* listener_ = nullptr;
   bool bus_off_ = false, error_passive_ = false;
   AliveCounterCheck robot_counter_;
 

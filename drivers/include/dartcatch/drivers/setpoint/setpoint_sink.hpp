@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "dartcatch/drivers/setpoint/setpoint.hpp"
+#include "dartcatch/drivers/setpoint/transmit_listener.hpp"
 
 namespace dartcatch::setpoint {
 
@@ -21,6 +22,13 @@ class SetpointSink {
   virtual ~SetpointSink() = default;
   virtual void offer(const Setpoint& setpoint) noexcept = 0;
   virtual SinkCounters counters() const noexcept = 0;
+  // Where to report when setpoints left the host (nullptr: nowhere). Returns whether this sink
+  // reports transmit times at all (the in-process sink does not). Not on the real-time path:
+  // once the call returns, the previous listener is no longer called and may be destroyed.
+  virtual bool set_transmit_listener(TransmitListener* listener) noexcept {
+    (void)listener;
+    return false;
+  }
 };
 
 // A latest-value mailbox for a consumer in the same process (the simulated robot's thread):
