@@ -4,6 +4,7 @@
 // frames are decoded or rejected with a reason; offer() does not allocate.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -28,6 +29,8 @@ struct Bus {
   int opens_to_fail = 0;
   int opens = 0;
   int send_calls = 0;
+  bool stamp_sends = false;      // the port gives a software transmit stamp for every frame sent
+  std::deque<TxStamp> stamps;
   std::vector<CanFrame> sent_with(std::uint32_t id) {
     std::lock_guard lock(mutex);
     std::vector<CanFrame> out;
@@ -46,6 +49,7 @@ class ScriptedPort final : public CanPort {
     ++bus_.send_calls;
     if (bus_.answer != SendStatus::sent) return {bus_.answer, 0};
     bus_.sent.push_back(frame);
+    if (bus_.stamp_sends) bus_.stamps.push_back(TxStamp{frame, monotonic_now_ns(), 0});
     return {SendStatus::sent, 0};
   }
   std::optional<Received> receive(ReceiveStatus* why) noexcept override {
@@ -56,7 +60,13 @@ class ScriptedPort final : public CanPort {
     bus_.to_receive.pop_front();
     return r;
   }
-  std::optional<TxStamp> tx_stamp() noexcept override { return std::nullopt; }
+  std::optional<TxStamp> tx_stamp() noexcept override {
+    std::lock_guard lock(bus_.mutex);
+    if (bus_.stamps.empty()) return std::nullopt;
+    TxStamp t = bus_.stamps.front();
+    bus_.stamps.pop_front();
+    return t;
+  }
   void wait(std::int64_t timeout_ns) noexcept override {
     std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<std::int64_t>(timeout_ns, 1'000'000)));
   }
@@ -313,6 +323,87 @@ TEST(CanSink, OfferDoesNotAllocate) {
   for (const Setpoint& s : prepared) sink.offer(s);
   EXPECT_EQ(dartcatch::test::allocation_count() - before, 0);
   sink.stop();
+}
+
+// What the pipeline's TransmitListener gets: every matched stamp of a setpoint frame, on the
+// service thread, with the setpoint's trigger sequence, trigger time and hand-over time; and
+// the counts. Detached, it is called no more.
+class RecordingListener final : public dartcatch::setpoint::TransmitListener {
+ public:
+  void on_transmitted(const dartcatch::setpoint::TransmitStamp& stamp) noexcept override {
+    std::lock_guard lock(mutex);
+    stamps.push_back(stamp);
+  }
+  void on_counts(const dartcatch::setpoint::TransmitCounts& c) noexcept override {
+    std::lock_guard lock(mutex);
+    counts = c;
+    ++count_calls;
+  }
+  std::mutex mutex;
+  std::vector<dartcatch::setpoint::TransmitStamp> stamps;
+  dartcatch::setpoint::TransmitCounts counts;
+  int count_calls = 0;
+};
+
+TEST(CanSink, ReportsEachMatchedTransmitStampWithItsTriggerSequence) {
+  Bus bus;
+  bus.stamp_sends = true;
+  CanSink sink(fast_config(), opener_for(bus));
+  RecordingListener listener;
+  EXPECT_TRUE(sink.set_transmit_listener(&listener));
+  ASSERT_TRUE(sink.start().has_value());
+  std::vector<Setpoint> offered;
+  for (std::uint32_t i = 0; i < 10; ++i) {
+    Setpoint s = setpoint(i, 0.001 * i);
+    s.trigger_sequence = 100 + 3 * i;
+    offered.push_back(s);
+    sink.offer(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(eventually([&] { return bus.sent_with(0x120).size() + sink.counters().replaced == 10; }));
+  const std::size_t frames = bus.sent_with(0x120).size();
+  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps == frames; }));
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(listener.mutex);
+    return listener.counts.stamped == frames;
+  }));
+  sink.stop();
+  std::lock_guard lock(listener.mutex);
+  ASSERT_EQ(listener.stamps.size(), frames);
+  std::int64_t previous_sequence = -1;
+  for (const auto& st : listener.stamps) {
+    const auto it = std::find_if(offered.begin(), offered.end(), [&](const Setpoint& s) { return s.trigger_sequence == st.trigger_sequence; });
+    ASSERT_NE(it, offered.end()) << st.trigger_sequence;
+    EXPECT_EQ(st.trigger_ns, it->trigger_ns);
+    EXPECT_EQ(st.handed_ns, it->made_ns);
+    EXPECT_EQ(st.setpoint_sequence, it->sequence);
+    EXPECT_GE(st.transmit_ns, st.handed_ns);
+    EXPECT_FALSE(st.hardware_stamp);
+    EXPECT_GT(st.trigger_sequence, previous_sequence);  // in the order sent: trigger order
+    previous_sequence = st.trigger_sequence;
+  }
+  EXPECT_EQ(listener.counts.sent, sink.stats().sent);
+  EXPECT_EQ(listener.counts.unmatched, 0u);
+  EXPECT_EQ(sink.trigger_to_tx_ns().size(), frames);  // the run summary's samples: the same stamps
+
+  // Detached: no more calls (the pipeline detaches before its segment goes).
+  EXPECT_TRUE(sink.set_transmit_listener(nullptr));
+}
+
+TEST(CanSink, DetachedListenerIsNotCalled) {
+  Bus bus;
+  bus.stamp_sends = true;
+  CanSink sink(fast_config(), opener_for(bus));
+  RecordingListener listener;
+  sink.set_transmit_listener(&listener);
+  sink.set_transmit_listener(nullptr);
+  ASSERT_TRUE(sink.start().has_value());
+  sink.offer(setpoint(1, 0.0));
+  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps == 1; }));
+  sink.stop();
+  std::lock_guard lock(listener.mutex);
+  EXPECT_TRUE(listener.stamps.empty());
+  EXPECT_EQ(listener.count_calls, 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // The running appliance as `dartcatch latency` sees it: every camera's shm segment
-// (<prefix>-cam<N>) observed read-only, the tracker's telemetry ring in camera 0's segment.
+// (<prefix>-cam<N>) observed read-only, the tracker's telemetry ring and the CAN sink's TX ring
+// in camera 0's segment.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +27,8 @@ class ApplianceObserver {
   bool find_more_cameras();
 
   const shm::TelemetryRing& telemetry() const { return segments_.front().telemetry(); }
+  const shm::CanTxRing& can_tx() const { return segments_.front().can_tx(); }
+  const shm::CanTxCounters& can_tx_counters() const { return segments_.front().can_tx_counters(); }
   std::int32_t pid() const { return segments_.front().producer_pid(); }
   int cameras() const { return static_cast<int>(segments_.size()); }
   bool alive() const { return segments_.front().producer_alive(); }

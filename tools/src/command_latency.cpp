@@ -1,7 +1,8 @@
 // dartcatch latency: the latency profiler. Observes a running appliance's shared memory
 // read-only (shm::Observer: no reader id, no frames, no writes, no locks) and shows the
-// per-stage latency of every processed trigger from the tracker's telemetry ring, the deadline
-// misses and the cameras' drops, refreshed in place; --json/--csv for scripts (docs/latency.md).
+// per-stage latency of every processed trigger from the tracker's telemetry ring (and, with
+// setpoints on CAN, the CAN sink's transmit stamps), the deadline misses and the cameras' drops,
+// refreshed in place; --json/--csv for scripts (docs/latency.md).
 #include <unistd.h>
 
 #include <atomic>
@@ -15,6 +16,7 @@
 #include "appliance_observer.hpp"
 #include "cli_args.hpp"
 #include "dartcatch/tools/commands.hpp"
+#include "dartcatch/tools/latency_join.hpp"
 #include "dartcatch/tools/latency_output.hpp"
 #include "dartcatch/tools/latency_profile.hpp"
 #include "dartcatch/tools/latency_report.hpp"
@@ -60,7 +62,7 @@ class Display {
   bool quiet_, tty_;
 };
 
-int finish(const Options& o, const LatencyView& view, const std::vector<shm::StageTimestamps>& rows) {
+int finish(const Options& o, const LatencyView& view, const std::vector<TriggerRow>& rows) {
   if (!o.json.empty()) {
     if (auto w = write_text_atomically(o.json, format_latency_json(view)); !w) {
       std::fprintf(stderr, "dartcatch latency: %s\n", w.error().message.c_str());
@@ -85,9 +87,19 @@ int offline(const Options& o) {
     return 2;
   }
   int cameras = 1;
-  for (const auto& r : *rows) cameras = std::max(cameras, 32 - __builtin_clz(r.cameras_present | 1u));
+  for (const auto& r : *rows) cameras = std::max(cameras, 32 - __builtin_clz(r.stages.cameras_present | 1u));
   LatencyProfile profile(o.window_s, o.budget_us, cameras);
-  for (const auto& r : *rows) profile.add(r);
+  for (const auto& r : *rows) {
+    profile.add(r.stages);
+    if (r.can_tx_ns != 0) {
+      shm::CanTxStamp can;
+      can.trigger_sequence = r.stages.frame_sequence;
+      can.trigger_ns = r.stages.t_ns[static_cast<int>(shm::Stage::trigger)];
+      can.handed_ns = r.setpoint_handed_ns;
+      can.tx_ns = r.can_tx_ns;
+      profile.add_can_tx(can);
+    }
+  }
   LatencyView view{o.from_csv, 0, 0.0, o.window_s, o.budget_us, true, {}, profile.snapshot()};
   Display(o.quiet).final(view);
   return finish(o, view, *rows);
@@ -100,7 +112,8 @@ int run_latency(Args args) {
   ArgParser parser("dartcatch latency",
                    "The latency profiler: attaches read-only to a running appliance's shared memory and shows\n"
                    "per-stage latency (trigger -> exposure -> frame complete -> detection -> track update ->\n"
-                   "setpoint sent), deadline misses and drops, live; ends when the appliance stops (docs/latency.md).");
+                   "setpoint sent -> CAN TX with setpoints: can), deadline misses and drops, live; ends when the\n"
+                   "appliance stops (docs/latency.md).");
   parser.option("prefix", &o.prefix, "the appliance's shm.prefix: segments <prefix>-cam<N>");
   parser.option("window", &o.window_s, "sliding window, seconds of trigger time");
   parser.option("budget-us", &o.budget_us, "deadline for frame complete -> setpoint sent, us");
@@ -150,18 +163,38 @@ int run_latency(Args args) {
     csv << kStageCsvHeader << '\n';
   }
   LatencyProfile profile(o.window_s, o.budget_us, appliance->cameras());
-  std::vector<shm::StageTimestamps> rows;  // for the report
+  CanTxJoin join;
+  std::vector<TriggerRow> rows;  // for the report
   shm::TelemetryRing::Cursor cursor;
-  std::uint64_t lost_seen = 0;
+  shm::CanTxRing::Cursor can_cursor;
+  std::uint64_t lost_seen = 0, can_lost_seen = 0;
   Display display(o.quiet);
+  const auto take_rows = [&] {
+    while (const auto row = join.next()) {
+      if (csv.is_open()) csv << stage_csv_row(*row) << '\n';
+      if (!o.report.empty()) rows.push_back(*row);
+    }
+  };
   const auto drain = [&] {
+    // The counts first: every record they count is in the ring by the time it is read below.
+    const shm::CanTxCounters& can = appliance->can_tx_counters();
+    const bool can_active = can.active.load(std::memory_order_acquire) != 0;
+    profile.set_can_counts(can_active, can.setpoints_sent.load(std::memory_order_relaxed), can.stamped.load(std::memory_order_relaxed),
+                           can.unmatched.load(std::memory_order_relaxed));
+    join.set_can_active(can_active);
     while (const auto r = appliance->telemetry().read(cursor)) {
       profile.add(*r);
-      if (csv.is_open()) csv << stage_csv_row(*r) << '\n';
-      if (!o.report.empty()) rows.push_back(*r);
+      join.add(*r);
+    }
+    while (const auto r = appliance->can_tx().read(can_cursor)) {
+      profile.add_can_tx(*r);
+      join.add(*r);
     }
     profile.add_lost(cursor.lost - lost_seen);
     lost_seen = cursor.lost;
+    profile.add_can_tx_lost(can_cursor.lost - can_lost_seen);
+    can_lost_seen = can_cursor.lost;
+    take_rows();
   };
   const auto view_now = [&](bool stopped) {
     return LatencyView{o.prefix, appliance->pid(), seconds_since(started), o.window_s, o.budget_us, stopped,
@@ -189,6 +222,8 @@ int run_latency(Args args) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  join.finish();
+  take_rows();
   if (csv.is_open()) csv.flush();
   const LatencyView v = view_now(stopped);
   display.final(v);

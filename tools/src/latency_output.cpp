@@ -93,6 +93,14 @@ std::string format_latency_terminal(const LatencyView& v) {
                   k.segment.c_str(), k.frames, k.incomplete, k.underruns, k.sensor_drops, k.ring_full_drops, k.published, k.pool_exhausted_drops);
     out += line;
   }
+  const bool can = can_stages_present(s);
+  if (can && c.can_active) {
+    std::snprintf(line, sizeof line,
+                  "CAN TX: %" PRIu64 " setpoint frames sent, %" PRIu64 " stamped, %" PRIu64 " without a stamp, %" PRIu64
+                  " stamps unmatched | records read %" PRIu64 ", lost %" PRIu64 "\n",
+                  c.can_sent, c.can_stamped, can_without_stamp(c), c.can_unmatched, c.can_tx, c.can_tx_lost);
+    out += line;
+  }
   char window[40];
   std::snprintf(window, sizeof window, "last %.0f s", v.window_s);
   std::snprintf(line, sizeof line, "\n%-32s | %-53s |        %s\n", "", window, "since start");
@@ -101,7 +109,8 @@ std::string format_latency_terminal(const LatencyView& v) {
   std::snprintf(line, sizeof line, "%-32s | %s |        %s\n", "latency (us)", columns, columns);
   out += line;
   for (std::size_t k = 0; k < kLatencyStageCount; ++k) {
-    if (k == kBudgetStage) out += std::string(32, '-') + "-+\n";
+    if (is_can_stage(k) && !can) break;
+    if (k == kBudgetStage || k == kFirstCanStage) out += std::string(32, '-') + "-+\n";
     std::snprintf(line, sizeof line, "%-32s | %s |        %s\n", latency_stages()[k].label, percentiles_cells(s.window[k]).c_str(),
                   percentiles_cells(s.since_start[k]).c_str());
     out += line;
@@ -140,6 +149,11 @@ std::string format_latency_json(const LatencyView& v) {
                 c.triggers, c.setpoints, c.frames, c.triggers_partial, c.triggers_windowed, c.triggers_unusable, c.telemetry_lost,
                 c.deadline_misses, c.deadline_misses_window, c.window_triggers);
   out += line;
+  std::snprintf(line, sizeof line,
+                "  \"can\": {\"active\": %s, \"records\": %" PRIu64 ", \"records_lost\": %" PRIu64 ", \"sent\": %" PRIu64
+                ", \"stamped\": %" PRIu64 ", \"without_stamp\": %" PRIu64 ", \"unmatched\": %" PRIu64 "},\n",
+                c.can_active ? "true" : "false", c.can_tx, c.can_tx_lost, c.can_sent, c.can_stamped, can_without_stamp(c), c.can_unmatched);
+  out += line;
   out += "  \"cameras\": [";
   for (std::size_t i = 0; i < v.cameras.size(); ++i) {
     const CameraHealth& k = v.cameras[i];
@@ -157,9 +171,10 @@ std::string format_latency_json(const LatencyView& v) {
   out += "], \"counts\": [";
   for (std::size_t b = 0; b < s.window_histogram.size(); ++b) out += (b ? ", " : "") + std::to_string(s.window_histogram[b]);
   out += "]},\n  \"stages\": {\n";
-  for (std::size_t k = 0; k < kLatencyStageCount; ++k) {
+  const std::size_t stages = can_stages_present(s) ? kLatencyStageCount : kFirstCanStage;
+  for (std::size_t k = 0; k < stages; ++k) {
     out += "    \"" + std::string(latency_stages()[k].key) + "\": {\"window\": " + percentiles_json(s.window[k]) +
-           ", \"since_start\": " + percentiles_json(s.since_start[k]) + "}" + (k + 1 < kLatencyStageCount ? ",\n" : "\n");
+           ", \"since_start\": " + percentiles_json(s.since_start[k]) + "}" + (k + 1 < stages ? ",\n" : "\n");
   }
   out += "  }\n}\n";
   return out;
@@ -179,37 +194,45 @@ Result<void> write_text_atomically(const std::filesystem::path& file, const std:
   return {};
 }
 
-std::string stage_csv_row(const shm::StageTimestamps& t) {
-  char line[256];
-  std::snprintf(line, sizeof line, "%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%u,%u",
-                t.frame_sequence, t.t_ns[0], t.t_ns[1], t.t_ns[2], t.t_ns[3], t.t_ns[4], t.t_ns[5], t.cameras_present, t.flags);
+std::string stage_csv_row(const TriggerRow& row) {
+  const shm::StageTimestamps& t = row.stages;
+  char line[320];
+  std::snprintf(line, sizeof line, "%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%u,%u,%" PRIu64 ",%" PRIu64,
+                t.frame_sequence, t.t_ns[0], t.t_ns[1], t.t_ns[2], t.t_ns[3], t.t_ns[4], t.t_ns[5], t.cameras_present, t.flags,
+                row.setpoint_handed_ns, row.can_tx_ns);
   return line;
 }
 
-Result<std::vector<shm::StageTimestamps>> read_stage_csv(const std::filesystem::path& file) {
+Result<std::vector<TriggerRow>> read_stage_csv(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) return fail(file.string() + ": cannot open");
-  static constexpr const char* columns[] = {"seq", "trigger_ns", "exposure_ns", "frame_complete_ns", "detection_ns",
-                                            "track_update_ns", "setpoint_ns", "cameras_present", "flags"};
-  std::vector<shm::StageTimestamps> rows;
+  static constexpr const char* columns[] = {"seq", "trigger_ns", "exposure_ns", "frame_complete_ns", "detection_ns", "track_update_ns",
+                                            "setpoint_ns", "cameras_present", "flags", "setpoint_handed_ns", "can_tx_ns"};
+  std::vector<TriggerRow> rows;
   std::string line;
   int number = 0;
+  int column_count = 11;
   while (std::getline(in, line)) {
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string where = file.string() + ":" + std::to_string(number) + ": ";
     if (number == 1) {
-      if (line != kStageCsvHeader) return fail(where + "header must be '" + std::string(kStageCsvHeader) + "', got '" + line + "'");
+      if (line == kStageCsvHeaderWithoutCan) {
+        column_count = 9;
+      } else if (line != kStageCsvHeader) {
+        return fail(where + "header must be '" + std::string(kStageCsvHeader) + "' (or without its last two columns), got '" + line + "'");
+      }
       continue;
     }
     if (line.empty()) continue;
-    std::uint64_t v[9] = {};
+    std::uint64_t v[11] = {};
+    const std::string of = " of " + std::to_string(column_count) + " columns";
     std::size_t start = 0;
-    for (int col = 0; col < 9; ++col) {
+    for (int col = 0; col < column_count; ++col) {
       const std::size_t comma = line.find(',', start);
-      const bool last = col == 8;
-      if (!last && comma == std::string::npos) return fail(where + "only " + std::to_string(col + 1) + " of 9 columns");
-      if (last && comma != std::string::npos) return fail(where + "more than 9 columns");
+      const bool last = col == column_count - 1;
+      if (!last && comma == std::string::npos) return fail(where + "only " + std::to_string(col + 1) + of);
+      if (last && comma != std::string::npos) return fail(where + "more than " + std::to_string(column_count) + " columns");
       const std::string_view cell(line.data() + start, (last ? line.size() : comma) - start);
       const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v[col]);
       if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size())
@@ -217,15 +240,18 @@ Result<std::vector<shm::StageTimestamps>> read_stage_csv(const std::filesystem::
       start = comma + 1;
     }
     if (v[7] > 0xFFFFFFFFull || v[8] > 0xFFFFFFFFull) return fail(where + "cameras_present/flags must fit in 32 bits");
-    shm::StageTimestamps t;
+    TriggerRow row;
+    shm::StageTimestamps& t = row.stages;
     t.frame_sequence = v[0];
     for (int k = 0; k < 6; ++k) t.t_ns[k] = v[1 + k];
     t.cameras_present = static_cast<std::uint32_t>(v[7]);
     t.flags = static_cast<std::uint32_t>(v[8]);
-    if (!rows.empty() && t.frame_sequence <= rows.back().frame_sequence)
+    row.setpoint_handed_ns = v[9];
+    row.can_tx_ns = v[10];
+    if (!rows.empty() && t.frame_sequence <= rows.back().stages.frame_sequence)
       return fail(where + "seq " + std::to_string(t.frame_sequence) + " is not after the previous row's " +
-                  std::to_string(rows.back().frame_sequence));
-    rows.push_back(t);
+                  std::to_string(rows.back().stages.frame_sequence));
+    rows.push_back(row);
   }
   if (number == 0) return fail(file.string() + ": empty (no header)");
   return rows;

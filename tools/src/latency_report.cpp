@@ -36,16 +36,20 @@ std::string xml_escape(const std::string& s) {
   return out;
 }
 
-const char* const kColours[kLatencyStageCount] = {"#7f7f7f", "#8c564b", "#1f77b4", "#2ca02c", "#9467bd", "#d62728", "#ff7f0e"};
+const char* const kColours[kLatencyStageCount] = {"#7f7f7f", "#8c564b", "#1f77b4", "#2ca02c", "#9467bd",
+                                                  "#d62728", "#ff7f0e", "#17becf", "#bcbd22"};
 
-void over_time_panel(std::string& out, const std::vector<shm::StageTimestamps>& rows, const LatencyView& view, int x0, int y0,
+std::uint64_t trigger_of(const TriggerRow& r) { return r.stages.t_ns[static_cast<int>(shm::Stage::trigger)]; }
+
+void over_time_panel(std::string& out, const std::vector<TriggerRow>& rows, const LatencyView& view, int x0, int y0,
                      int w, int h) {
   append(out, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fcfcfa\" stroke=\"#999\"/>\n", x0, y0, w, h);
+  const bool can = can_stages_present(view.snapshot);
   append(out, "<text x=\"%d\" y=\"%d\" font-size=\"13\">latency over time (log scale): frame complete -&gt; setpoint sent (red), "
-              "trigger -&gt; setpoint sent (orange), detection (blue); dashed: budget %.0f us</text>\n",
-         x0, y0 - 6, view.budget_us);
-  const std::int64_t t0 = rows.empty() ? 0 : static_cast<std::int64_t>(rows.front().t_ns[0]);
-  const std::int64_t t1 = rows.empty() ? 1 : std::max<std::int64_t>(static_cast<std::int64_t>(rows.back().t_ns[0]), t0 + 1);
+              "trigger -&gt; setpoint sent (orange), detection (blue)%s; dashed: budget %.0f us</text>\n",
+         x0, y0 - 6, can ? ", trigger -&gt; CAN TX (olive)" : "", view.budget_us);
+  const std::int64_t t0 = rows.empty() ? 0 : static_cast<std::int64_t>(trigger_of(rows.front()));
+  const std::int64_t t1 = rows.empty() ? 1 : std::max<std::int64_t>(static_cast<std::int64_t>(trigger_of(rows.back())), t0 + 1);
   const auto sx = [&](std::int64_t t) { return x0 + w * static_cast<double>(t - t0) / static_cast<double>(t1 - t0); };
   const auto sy = [&](double us) { return y0 + h - h * log_fraction(us); };
   for (double us = kMinUs; us <= kMaxUs; us *= 10) {
@@ -61,21 +65,22 @@ void over_time_panel(std::string& out, const std::vector<shm::StageTimestamps>& 
   }
   append(out, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"#d62728\" stroke-dasharray=\"5,4\"/>\n", x0,
          sy(view.budget_us), x0 + w, sy(view.budget_us));
-  for (const std::size_t k : {std::size_t{2}, std::size_t{6}, kBudgetStage}) {
+  for (const std::size_t k : {std::size_t{2}, std::size_t{6}, kBudgetStage, kFirstCanStage + 1}) {
+    if (is_can_stage(k) && !can) continue;
     append(out, "<g fill=\"%s\" fill-opacity=\"0.6\">\n", kColours[k]);
-    for (const shm::StageTimestamps& r : rows) {
+    for (const TriggerRow& r : rows) {
       const std::int64_t ns = stage_interval_ns(r, latency_stages()[k]);
       if (ns < 0) continue;
-      append(out, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.3\"/>\n", sx(static_cast<std::int64_t>(r.t_ns[0])), sy(1e-3 * static_cast<double>(ns)));
+      append(out, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.3\"/>\n", sx(static_cast<std::int64_t>(trigger_of(r))), sy(1e-3 * static_cast<double>(ns)));
     }
     out += "</g>\n";
   }
 }
 
-void histogram_panel(std::string& out, const std::vector<shm::StageTimestamps>& rows, std::size_t k, const Percentiles& p,
+void histogram_panel(std::string& out, const std::vector<TriggerRow>& rows, std::size_t k, const Percentiles& p,
                      int x0, int y0, int w, int h) {
   std::array<std::uint64_t, kBins> bins{};
-  for (const shm::StageTimestamps& r : rows) {
+  for (const TriggerRow& r : rows) {
     const std::int64_t ns = stage_interval_ns(r, latency_stages()[k]);
     if (ns < 0) continue;
     const auto b = static_cast<std::size_t>(std::min<double>(kBins - 1, std::floor(kBins * log_fraction(1e-3 * static_cast<double>(ns)))));
@@ -103,9 +108,10 @@ void histogram_panel(std::string& out, const std::vector<shm::StageTimestamps>& 
 
 }  // namespace
 
-std::string latency_report_svg(const std::vector<shm::StageTimestamps>& rows, const LatencyView& view) {
+std::string latency_report_svg(const std::vector<TriggerRow>& rows, const LatencyView& view) {
   constexpr int kWidth = 1200, kHist = 260, kHistH = 110, kColumns = 4;
-  const int rows_of_hist = (static_cast<int>(kLatencyStageCount) + kColumns - 1) / kColumns;
+  const std::size_t stages = can_stages_present(view.snapshot) ? kLatencyStageCount : kFirstCanStage;
+  const int rows_of_hist = (static_cast<int>(stages) + kColumns - 1) / kColumns;
   const int height = 60 + 300 + 50 + rows_of_hist * (kHistH + 60) + 20;
   std::string out;
   append(out, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"sans-serif\">\n", kWidth, height);
@@ -115,7 +121,7 @@ std::string latency_report_svg(const std::vector<shm::StageTimestamps>& rows, co
               " partial, %" PRIu64 " telemetry records lost, %" PRIu64 " deadline misses (&gt; %.0f us)</text>\n",
          xml_escape(view.source).c_str(), c.triggers, c.setpoints, c.triggers_partial, c.telemetry_lost, c.deadline_misses, view.budget_us);
   over_time_panel(out, rows, view, 70, 60, kWidth - 100, 300);
-  for (std::size_t k = 0; k < kLatencyStageCount; ++k) {
+  for (std::size_t k = 0; k < stages; ++k) {
     const int col = static_cast<int>(k) % kColumns, row = static_cast<int>(k) / kColumns;
     histogram_panel(out, rows, k, view.snapshot.since_start[k], 30 + col * (kHist + 30), 60 + 300 + 70 + row * (kHistH + 60), kHist,
                     kHistH);
@@ -128,24 +134,31 @@ std::string latency_report_svg(const std::vector<shm::StageTimestamps>& rows, co
 namespace {
 struct TraceTrack {
   int tid;
+  std::size_t stage;  // in latency_stages()
   const char* name;
 };
-constexpr TraceTrack kTracks[5] = {
-    {1, "camera (dc-sensor): trigger -> exposure start"},
-    {2, "camera (dc-sensor): exposure + readout -> frame complete"},
-    {3, "detector workers (dc-detect): frame complete -> detection"},
-    {4, "tracker (dc-tracker): detection -> track update"},
-    {5, "tracker (dc-tracker): track update -> setpoint sent"},
+constexpr std::size_t kStageTracks = 6;  // five along the path, then the CAN sink's
+constexpr TraceTrack kTracks[kStageTracks] = {
+    {1, 0, "camera (dc-sensor): trigger -> exposure start"},
+    {2, 1, "camera (dc-sensor): exposure + readout -> frame complete"},
+    {3, 2, "detector workers (dc-detect): frame complete -> detection"},
+    {4, 3, "tracker (dc-tracker): detection -> track update"},
+    {5, 4, "tracker (dc-tracker): track update -> setpoint sent"},
+    {6, kFirstCanStage, "CAN sink (offer, kernel; stamp read by dc-can): setpoint handed -> CAN TX stamp"},
 };
+constexpr int kDeadlineTid = 5;     // deadline misses: instants on the setpoint track
+constexpr int kDeadlineTrack = -1;  // Event::track of a deadline miss
 }  // namespace
 
-std::string latency_trace_json(const std::vector<shm::StageTimestamps>& rows, const LatencyView& view) {
+std::string latency_trace_json(const std::vector<TriggerRow>& rows, const LatencyView& view) {
   const int pid = view.pid > 0 ? view.pid : 1;
-  const std::uint64_t t0 = rows.empty() ? 0 : rows.front().t_ns[0];
+  const std::size_t tracks = can_stages_present(view.snapshot) ? kStageTracks : kStageTracks - 1;
+  const std::uint64_t t0 = rows.empty() ? 0 : trigger_of(rows.front());
   std::string out = "{\"displayTimeUnit\": \"ns\", \"otherData\": {\"source\": \"dartcatch latency\"}, \"traceEvents\": [\n";
   append(out, "{\"ph\": \"M\", \"name\": \"process_name\", \"pid\": %d, \"tid\": 0, \"ts\": 0, \"args\": {\"name\": %s}}",
          pid, json_quote("dartcatch appliance (" + view.source + ")").c_str());
-  for (const TraceTrack& t : kTracks) {
+  for (std::size_t k = 0; k < tracks; ++k) {
+    const TraceTrack& t = kTracks[k];
     append(out, ",\n{\"ph\": \"M\", \"name\": \"thread_name\", \"pid\": %d, \"tid\": %d, \"ts\": 0, \"args\": {\"name\": \"%s\"}}", pid, t.tid, t.name);
     append(out, ",\n{\"ph\": \"M\", \"name\": \"thread_sort_index\", \"pid\": %d, \"tid\": %d, \"ts\": 0, \"args\": {\"sort_index\": %d}}", pid, t.tid,
            t.tid);
@@ -156,46 +169,47 @@ std::string latency_trace_json(const std::vector<shm::StageTimestamps>& rows, co
   // viewers require of one thread).
   struct Event {
     std::uint64_t ts_ns, dur_ns;
-    int track;  // 0..4 a stage, 5 a deadline miss
+    int track;  // index into kTracks, or kDeadlineTrack
     std::uint64_t seq;
     double miss_us;
   };
   std::vector<Event> events;
-  events.reserve(rows.size() * 5);
-  for (const shm::StageTimestamps& r : rows) {
-    for (int k = 0; k < 5; ++k) {
-      const std::int64_t ns = stage_interval_ns(r, latency_stages()[static_cast<std::size_t>(k)]);
-      if (ns < 0) continue;
-      events.push_back({r.t_ns[static_cast<int>(latency_stages()[static_cast<std::size_t>(k)].from)] - t0, static_cast<std::uint64_t>(ns), k,
-                        r.frame_sequence, 0.0});
+  events.reserve(rows.size() * tracks);
+  for (const TriggerRow& r : rows) {
+    for (std::size_t k = 0; k < tracks; ++k) {
+      const LatencyStageSpec& spec = latency_stages()[kTracks[k].stage];
+      const std::int64_t ns = stage_interval_ns(r, spec);
+      if (ns < 0 || point_ns(r, spec.from) < t0) continue;
+      events.push_back({point_ns(r, spec.from) - t0, static_cast<std::uint64_t>(ns), static_cast<int>(k), r.stages.frame_sequence, 0.0});
     }
     const std::int64_t ns = stage_interval_ns(r, latency_stages()[kBudgetStage]);
     if (ns >= 0 && 1e-3 * static_cast<double>(ns) > view.budget_us) {
-      events.push_back({r.t_ns[static_cast<int>(shm::Stage::setpoint_sent)] - t0, 0, 5, r.frame_sequence, 1e-3 * static_cast<double>(ns)});
+      events.push_back({point_ns(r, StagePoint::setpoint_sent) - t0, 0, kDeadlineTrack, r.stages.frame_sequence, 1e-3 * static_cast<double>(ns)});
     }
   }
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.ts_ns < b.ts_ns; });
-  std::array<std::vector<std::uint64_t>, 5> lane_end;  // per track, per lane: where its last slice ended
-  std::vector<std::pair<int, int>> extra_lanes;        // (tid, track) named after the loop
+  std::array<std::vector<std::uint64_t>, kStageTracks> lane_end;  // per track, per lane: where its last slice ended
+  std::vector<std::pair<int, int>> extra_lanes;                   // (tid, track) named after the loop
   std::string body;
   for (const Event& e : events) {
-    if (e.track == 5) {
-      append(body, ",\n{\"ph\": \"i\", \"s\": \"t\", \"name\": \"deadline miss\", \"cat\": \"deadline\", \"pid\": %d, \"tid\": 5, \"ts\": %.3f, "
+    if (e.track == kDeadlineTrack) {
+      append(body, ",\n{\"ph\": \"i\", \"s\": \"t\", \"name\": \"deadline miss\", \"cat\": \"deadline\", \"pid\": %d, \"tid\": %d, \"ts\": %.3f, "
                    "\"args\": {\"trigger\": %" PRIu64 ", \"frame_complete_to_setpoint_us\": %.3f}}",
-             pid, 1e-3 * static_cast<double>(e.ts_ns), e.seq, e.miss_us);
+             pid, kDeadlineTid, 1e-3 * static_cast<double>(e.ts_ns), e.seq, e.miss_us);
       continue;
     }
+    const TraceTrack& track = kTracks[e.track];
     auto& lanes = lane_end[static_cast<std::size_t>(e.track)];
     std::size_t lane = 0;
     while (lane < lanes.size() && lanes[lane] > e.ts_ns) ++lane;
     if (lane == lanes.size()) {
       lanes.push_back(0);
-      if (lane > 0) extra_lanes.emplace_back(kTracks[e.track].tid + 10 * static_cast<int>(lane), e.track);
+      if (lane > 0) extra_lanes.emplace_back(track.tid + 10 * static_cast<int>(lane), e.track);
     }
     lanes[lane] = e.ts_ns + e.dur_ns;
     append(body, ",\n{\"ph\": \"X\", \"name\": \"%s\", \"cat\": \"stage\", \"pid\": %d, \"tid\": %d, \"ts\": %.3f, \"dur\": %.3f, \"args\": {\"trigger\": %" PRIu64 "}}",
-           latency_stages()[static_cast<std::size_t>(e.track)].label, pid, kTracks[e.track].tid + 10 * static_cast<int>(lane),
-           1e-3 * static_cast<double>(e.ts_ns), 1e-3 * static_cast<double>(e.dur_ns), e.seq);
+           latency_stages()[track.stage].label, pid, track.tid + 10 * static_cast<int>(lane), 1e-3 * static_cast<double>(e.ts_ns),
+           1e-3 * static_cast<double>(e.dur_ns), e.seq);
   }
   for (const auto& [tid, track] : extra_lanes) {
     append(out, ",\n{\"ph\": \"M\", \"name\": \"thread_name\", \"pid\": %d, \"tid\": %d, \"ts\": 0, \"args\": {\"name\": \"%s (overlapping, lane %d)\"}}",
@@ -206,7 +220,7 @@ std::string latency_trace_json(const std::vector<shm::StageTimestamps>& rows, co
   return out;
 }
 
-Result<LatencyReportFiles> write_latency_report(const std::filesystem::path& folder, const std::vector<shm::StageTimestamps>& rows,
+Result<LatencyReportFiles> write_latency_report(const std::filesystem::path& folder, const std::vector<TriggerRow>& rows,
                                                 const LatencyView& view) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);

@@ -38,11 +38,16 @@ std::string json_quote(const std::string& s);
 // Writes through a temporary file and a rename, so a script never reads half a file.
 Result<void> write_text_atomically(const std::filesystem::path& file, const std::string& text);
 
-// Per-trigger CSV: the header line, then one line per telemetry record.
+// Per-trigger CSV: the header line, then one line per trigger (its telemetry record and the
+// two stamps of its CAN TX record, 0 without one).
 inline constexpr const char* kStageCsvHeader =
+    "seq,trigger_ns,exposure_ns,frame_complete_ns,detection_ns,track_update_ns,setpoint_ns,cameras_present,flags,"
+    "setpoint_handed_ns,can_tx_ns";
+// Files written before the CAN TX columns existed; still read.
+inline constexpr const char* kStageCsvHeaderWithoutCan =
     "seq,trigger_ns,exposure_ns,frame_complete_ns,detection_ns,track_update_ns,setpoint_ns,cameras_present,flags";
-std::string stage_csv_row(const shm::StageTimestamps& t);
+std::string stage_csv_row(const TriggerRow& row);
 // Reads such a file back; errors name file:line and the column.
-Result<std::vector<shm::StageTimestamps>> read_stage_csv(const std::filesystem::path& file);
+Result<std::vector<TriggerRow>> read_stage_csv(const std::filesystem::path& file);
 
 }  // namespace dartcatch::tools
