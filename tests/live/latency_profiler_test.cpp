@@ -72,6 +72,11 @@ TEST(LatencyProfiler, CountsMatchTheAppliancesRunSummary) {
   EXPECT_EQ(u(c["frames"]), u(run["frames_paired"]));
   EXPECT_EQ(u(c["triggers_partial"]), u(run["triggers_partial"]));
   EXPECT_EQ(u(c["telemetry_lost"]), 0u);
+  // The simulated robot in-process: no CAN TX stamps, so no CAN stages (tests/vm/groups/can has them).
+  EXPECT_FALSE(std::get<bool>(lat["can"]["active"].v));
+  EXPECT_EQ(u(lat["can"]["records"]), 0u);
+  EXPECT_FALSE(lat["stages"].has("setpoint_to_can_tx"));
+  EXPECT_FALSE(lat["stages"].has("trigger_to_can_tx"));
   std::uint64_t frames = 0, incomplete = 0;
   ASSERT_EQ(lat["cameras"].array().size(), 2u);
   for (const JsonValue& cam : lat["cameras"].array()) {

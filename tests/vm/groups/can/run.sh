@@ -29,10 +29,16 @@ echo 4194304 > /proc/sys/net/core/rmem_max
 dump=$!
 timeout 180 dartcatch robot-sim --config cell.yaml --wait 120 --period-ms 4 > /tmp/robot.log 2>&1 &
 robot=$!
+# The latency profiler, a third process: waits for the appliance's segments, reads them
+# read-only while it runs and ends when it stops (docs/latency.md).
+timeout 180 dartcatch latency --wait 120 --json /tmp/latency.json > /tmp/latency.log 2>&1 &
+profiler=$!
 timeout 120 dartcatch run --config cell.yaml --summary-json /tmp/summary.json > /tmp/run.log 2>&1
 run_rc=$?
 wait "$robot"
 robot_rc=$?
+wait "$profiler"
+profiler_rc=$?
 kill "$dump" 2>/dev/null
 echo "--- dartcatch run (appliance) ---"
 cat /tmp/run.log
@@ -75,4 +81,34 @@ if [ "${sent:-0}" = 0 ]; then
 fi
 if grep -q 'trigger -> CAN TX timestamp' /tmp/run.log; then
   echo "DCVM LATENCY $(grep 'trigger -> CAN TX timestamp' /tmp/run.log)"
+fi
+
+# 3. The profiler's CAN TX stages against the run summary. The profiler started before the
+# appliance and read until it stopped (its since-start figures cover the whole run; the CAN TX
+# ring holds 4096 records, far more than this run makes), so its trigger -> CAN TX count equals
+# the number of setpoint frames the sink matched to a kernel TX stamp — the summary's
+# trigger_to_can_tx count — and the maximum is the same stamp pair.
+echo "--- dartcatch latency (final view) ---"
+sed -n '/^dartcatch latency: /,$p' /tmp/latency.log | tail -n 30
+summary_can="$(sed -n 's/.*"trigger_to_can_tx": {"median_us": [0-9.]*, "p99_us": [0-9.]*, "max_us": \([0-9.]*\), "count": \([0-9]*\)}.*/\2 \1/p' /tmp/summary.json)"
+profiler_can="$(sed -n 's/.*"trigger_to_can_tx": {"window": {.*}, "since_start": {"count": \([0-9]*\), .*"max_us": \([0-9.]*\)}}.*/\1 \2/p' /tmp/latency.json)"
+profiler_handed="$(sed -n 's/.*"setpoint_to_can_tx": {"window": {.*}, "since_start": {"count": \([0-9]*\), .*/\1/p' /tmp/latency.json)"
+can_line="$(grep '"can": ' /tmp/latency.json)"
+echo "DCVM NOTE: CAN TX stamps: run summary (count max_us) '$summary_can', profiler '$profiler_can', setpoint -> CAN TX count '$profiler_handed'; $can_line"
+if [ "$profiler_rc" = 0 ] && grep -q '"stopped": true' /tmp/latency.json; then
+  result VmCanCell.ProfilerFollowsTheApplianceToItsEnd PASS
+else
+  result VmCanCell.ProfilerFollowsTheApplianceToItsEnd FAIL
+fi
+# Nothing lost: no CAN TX record overwritten before it was read, every stamp matched.
+if echo "$can_line" | grep -q '"active": true, "records": [0-9]*, "records_lost": 0, ' && echo "$can_line" | grep -q '"unmatched": 0}'; then
+  result VmCanCell.ProfilerSeesTheCanTxRing PASS
+else
+  result VmCanCell.ProfilerSeesTheCanTxRing FAIL
+fi
+if [ -n "$summary_can" ] && [ "$summary_can" = "$profiler_can" ] && [ "${summary_can%% *}" -gt 0 ] && [ "$profiler_handed" = "${summary_can%% *}" ]; then
+  result VmCanCell.ProfilerCanTxStagesMatchTheRunSummary PASS
+else
+  # Also when the emulated cell made no setpoint (see the NOTE above): then nothing was compared.
+  result VmCanCell.ProfilerCanTxStagesMatchTheRunSummary FAIL
 fi
