@@ -32,6 +32,11 @@ std::expected<Observer, ObserveError> Observer::observe(const std::string& name)
     return refuse(ObserveFailure::system, name, std::string("fstat failed: ") + std::strerror(e));
   }
   const auto bytes = static_cast<std::size_t>(st.st_size);
+  // The producer creates the name first and sizes it next: empty is "not yet", not "other".
+  if (bytes == 0) {
+    close(fd);
+    return refuse(ObserveFailure::not_live, name, "not live yet (being created by its producer: not sized yet)");
+  }
   if (bytes < sizeof(SegmentHeader)) {
     close(fd);
     return refuse(ObserveFailure::incompatible, name,

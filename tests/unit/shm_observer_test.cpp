@@ -152,6 +152,19 @@ TEST(ShmObserver, SegmentBeingCreatedIsNotLiveYetRatherThanIncompatible) {
   EXPECT_EQ(o.error().kind, ObserveFailure::not_live) << o.error().message;
 }
 
+// The moment between the producer's shm_open and its ftruncate: an empty segment.
+TEST(ShmObserver, SegmentNotSizedYetIsNotLiveYetRatherThanIncompatible) {
+  const auto name = test::unique_shm_name();
+  const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  auto o = Observer::observe(name);
+  shm_unlink(name.c_str());
+  ASSERT_FALSE(o.has_value());
+  EXPECT_EQ(o.error().kind, ObserveFailure::not_live) << o.error().message;
+  EXPECT_NE(o.error().message.find("not sized yet"), std::string::npos) << o.error().message;
+}
+
 TEST(ShmObserver, ProducerGoneIsNoticed) {
   const auto name = test::unique_shm_name();
   std::optional<Observer> observer;

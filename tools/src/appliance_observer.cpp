@@ -13,6 +13,8 @@ std::expected<ApplianceObserver, FindError> ApplianceObserver::find(const std::s
     auto o = shm::Observer::observe(name);
     if (!o) {
       if (c > 0 && o.error().kind == shm::ObserveFailure::not_found) break;  // the last camera was c - 1
+      // Camera c's segment is still being created: take the ones so far, find_more_cameras() adds it.
+      if (c > 0 && o.error().kind == shm::ObserveFailure::not_live) break;
       switch (o.error().kind) {
         case shm::ObserveFailure::not_found:
           return std::unexpected(FindError{FindFailure::no_appliance,
