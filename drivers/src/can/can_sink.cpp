@@ -114,9 +114,10 @@ void CanSink::try_drain() noexcept {
 }
 
 void CanSink::remember_sent(const CanFrame& frame, const setpoint::Setpoint& setpoint) noexcept {
-  const std::size_t i = sent_next_.fetch_add(1, std::memory_order_relaxed) % kSentRecords;
-  SentRecord& r = sent_records_[i];
+  const std::size_t n = sent_next_.fetch_add(1, std::memory_order_relaxed);
+  SentRecord& r = sent_records_[n % kSentRecords];
   r.key.store(0, std::memory_order_relaxed);
+  r.order.store(n + 1, std::memory_order_release);
   r.trigger_ns.store(setpoint.trigger_ns, std::memory_order_release);
   r.trigger_sequence.store(setpoint.trigger_sequence, std::memory_order_release);
   r.handed_ns.store(setpoint.made_ns, std::memory_order_release);
@@ -283,14 +284,28 @@ void CanSink::handle_received(const Received& r) {
 void CanSink::handle_stamp(const TxStamp& s) {
   if (s.frame.id != config_.ids.setpoint || s.software_ns == 0) return;
   const std::uint64_t key = record_key(s.frame);
-  for (SentRecord& r : sent_records_) {
-    if (r.key.load(std::memory_order_acquire) != key) continue;
+  // The oldest record with this key sent after the last one matched (see SentRecord).
+  for (;;) {
+    SentRecord* best = nullptr;
+    std::uint64_t best_order = 0;
+    for (SentRecord& r : sent_records_) {
+      if (r.key.load(std::memory_order_acquire) != key) continue;
+      const std::uint64_t order = r.order.load(std::memory_order_acquire);
+      if (order > last_matched_order_ && (best == nullptr || order < best_order)) {
+        best = &r;
+        best_order = order;
+      }
+    }
+    if (best == nullptr) break;
     setpoint::TransmitStamp stamp;
-    stamp.trigger_ns = r.trigger_ns.load(std::memory_order_acquire);
-    stamp.trigger_sequence = r.trigger_sequence.load(std::memory_order_acquire);
-    stamp.handed_ns = r.handed_ns.load(std::memory_order_acquire);
-    stamp.setpoint_sequence = r.setpoint_sequence.load(std::memory_order_acquire);
-    if (r.key.load(std::memory_order_relaxed) != key) continue;  // overwritten meanwhile
+    stamp.trigger_ns = best->trigger_ns.load(std::memory_order_acquire);
+    stamp.trigger_sequence = best->trigger_sequence.load(std::memory_order_acquire);
+    stamp.handed_ns = best->handed_ns.load(std::memory_order_acquire);
+    stamp.setpoint_sequence = best->setpoint_sequence.load(std::memory_order_acquire);
+    if (best->key.load(std::memory_order_relaxed) != key || best->order.load(std::memory_order_relaxed) != best_order) {
+      continue;  // overwritten meanwhile: look again
+    }
+    last_matched_order_ = best_order;
     stamp.transmit_ns = s.software_ns;
     stamp.hardware_stamp = s.hardware_ns != 0;
     {

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <thread>
 
 #include "dartcatch/drivers/can/can_sink.hpp"
@@ -168,6 +169,76 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
               own.size(), 1e-3 * static_cast<double>(own[own.size() / 2]), 1e-3 * static_cast<double>(own.back()));
   EXPECT_EQ(sink.counters().offered, kCount);
   sink.stop();
+}
+
+// The kernel's transmit stamps reach the sink's TransmitListener (the pipeline's, which puts
+// them into shared memory for `dartcatch latency`) on the service thread: one per stamped
+// setpoint frame, with the setpoint's trigger sequence, trigger and hand-over times, in trigger
+// order; the counts say sent = stamped.
+class StampRecorder final : public dartcatch::setpoint::TransmitListener {
+ public:
+  void on_transmitted(const dartcatch::setpoint::TransmitStamp& s) noexcept override {
+    std::lock_guard lock(mutex);
+    stamps.push_back(s);
+  }
+  void on_counts(const dartcatch::setpoint::TransmitCounts& c) noexcept override {
+    std::lock_guard lock(mutex);
+    counts = c;
+  }
+  std::mutex mutex;
+  std::vector<dartcatch::setpoint::TransmitStamp> stamps;
+  dartcatch::setpoint::TransmitCounts counts;
+};
+
+TEST(VmCan, KernelTransmitStampsReachTheListenerWithTheirTriggerSequence) {
+  make_vcan("dcv11");
+  auto rx = listener("dcv11", {kIds.setpoint});
+  ASSERT_TRUE(rx);
+  CanSink sink(sink_config("dcv11"));
+  StampRecorder recorder;
+  ASSERT_TRUE(sink.set_transmit_listener(&recorder));
+  auto started = sink.start();
+  ASSERT_TRUE(started.has_value());
+  ASSERT_FALSE(started->has_value()) << **started;
+  constexpr std::uint32_t kCount = 20;
+  std::vector<Setpoint> offered;
+  for (std::uint32_t i = 0; i < kCount; ++i) {
+    Setpoint s = setpoint(i);
+    s.trigger_sequence = 1000 + 2 * i;
+    offered.push_back(s);
+    sink.offer(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const auto frames = collect(*rx, kIds.setpoint, kCount);
+  ASSERT_FALSE(frames.empty());
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(recorder.mutex);
+    return recorder.counts.stamped >= frames.size();
+  }));
+  sink.stop();
+  std::lock_guard lock(recorder.mutex);
+  EXPECT_EQ(recorder.counts.sent, frames.size());
+  EXPECT_EQ(recorder.counts.stamped, frames.size());  // vcan stamps every frame in send()
+  EXPECT_EQ(recorder.counts.unmatched, 0u);
+  ASSERT_EQ(recorder.stamps.size(), frames.size());
+  std::string order;
+  for (const auto& st : recorder.stamps) order += " " + std::to_string(st.trigger_sequence);
+  SCOPED_TRACE("trigger sequences as stamped:" + order);
+  std::int64_t previous = -1;
+  for (std::size_t k = 0; k < recorder.stamps.size(); ++k) {
+    const auto& st = recorder.stamps[k];
+    const auto it = std::find_if(offered.begin(), offered.end(), [&](const Setpoint& o) { return o.trigger_sequence == st.trigger_sequence; });
+    ASSERT_NE(it, offered.end()) << st.trigger_sequence;
+    EXPECT_GT(st.trigger_sequence, previous) << "in trigger order";
+    previous = st.trigger_sequence;
+    EXPECT_EQ(st.trigger_ns, it->trigger_ns);
+    EXPECT_EQ(st.handed_ns, it->made_ns);
+    EXPECT_EQ(st.setpoint_sequence, it->sequence);
+    // A real stamp of this frame, on the host's monotonic clock: after its trigger (3 ms before
+    // the offer; the stamps are converted from CLOCK_REALTIME, so no tighter order is claimed).
+    EXPECT_GT(st.transmit_ns, st.trigger_ns) << k;
+    EXPECT_FALSE(st.hardware_stamp) << "vcan has no hardware stamps";
+  }
 }
 
 TEST(VmCan, CanFdSetpointsCarryTheExtension) {

@@ -134,9 +134,12 @@ class CanSink final : public setpoint::SetpointSink {
   std::uint8_t heartbeat_counter_ = 0, sim_clock_counter_ = 0;
 
   // Frames sent, for matching transmit timestamps (written under busy_, read by the service
-  // thread): key = id, CRC byte and counter byte; a seqlock per slot.
+  // thread): key = id, CRC byte and counter byte; a seqlock per slot. The key repeats (a 4-bit
+  // counter, an 8-bit CRC), so a stamp matches the oldest record with its key sent after the
+  // last one matched: stamps come in the order the frames were sent.
   struct SentRecord {
     std::atomic<std::uint64_t> key{0};
+    std::atomic<std::uint64_t> order{0};  // 1 + its place in the send order
     std::atomic<std::int64_t> trigger_ns{0}, trigger_sequence{0}, handed_ns{0};
     std::atomic<std::uint32_t> setpoint_sequence{0};
   };
@@ -158,6 +161,7 @@ class CanSink final : public setpoint::SetpointSink {
   RobotStatusSnapshot robot_;
   std::string last_problem_;
   std::vector<std::int64_t> latencies_;
+  std::uint64_t last_matched_order_ = 0;
   // Held by the service thread while it calls the listener, and by set_transmit_listener().
   std::mutex listener_mutex_;
   setpoint::TransmitListener* listener_ = nullptr;
