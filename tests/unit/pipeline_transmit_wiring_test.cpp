@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 
+#include "dartcatch/drivers/setpoint/recording_sink.hpp"
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/shm/observer.hpp"
 #include "shm_test_names.hpp"
@@ -113,6 +114,23 @@ TEST(PipelineTransmitWiring, StampsOfASinkThatReportsThemReachCameraZerosSegment
   }
   EXPECT_EQ(sink.listener, nullptr);  // detached before the segments went
   EXPECT_EQ(sink.calls, 2);
+}
+
+// `dartcatch run` puts a RecordingSink in front of the CAN sink: the stamps still get through.
+TEST(PipelineTransmitWiring, ARecordingSinkInFrontPassesTheListenerOn) {
+  const std::string prefix = test::unique_shm_name();
+  Rig rig;
+  StampingSink sink;
+  setpoint::RecordingSink recorded(sink, 4);
+  {
+    auto pipeline = rt::LivePipeline::create(config_for(prefix), rig.cameras(), Rig::models(), recorded);
+    ASSERT_TRUE(pipeline.has_value()) << pipeline.error().message;
+    ASSERT_NE(sink.listener, nullptr);
+    auto observer = shm::Observer::observe(prefix + "-cam0");
+    ASSERT_TRUE(observer.has_value());
+    EXPECT_EQ(observer->can_tx_counters().active.load(), 1u);
+  }
+  EXPECT_EQ(sink.listener, nullptr);
 }
 
 TEST(PipelineTransmitWiring, InProcessSinkLeavesTheCanTxRingInactive) {

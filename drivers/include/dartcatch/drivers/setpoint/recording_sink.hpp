@@ -26,6 +26,8 @@ class RecordingSink final : public SetpointSink {
     next_.offer(setpoint);
   }
   SinkCounters counters() const noexcept override { return next_.counters(); }
+  // Transmit stamps are the next sink's to report (the CAN sink's).
+  bool set_transmit_listener(TransmitListener* listener) noexcept override { return next_.set_transmit_listener(listener); }
 
   std::span<const Setpoint> recorded() const { return {kept_.data(), count_}; }
   std::uint64_t not_kept() const { return not_kept_; }  // offered beyond the capacity
