@@ -43,7 +43,8 @@ set_tests_properties(layering PROPERTIES LABELS unit)
 # tests/vm/run-vm-tests.sh, one ctest test per group (label vm; docs/kernel-vm-tests.md).
 add_executable(vm_can_test vm/can/vm_can_test.cpp)
 target_include_directories(vm_can_test PRIVATE support ${DARTCATCH_TEST_GENERATED})
-target_link_libraries(vm_can_test PRIVATE dartcatch_drivers GTest::gtest_main dartcatch_warnings)
+# rt and shm too: one test puts the sink's stamps into a segment for `dartcatch latency`.
+target_link_libraries(vm_can_test PRIVATE dartcatch_drivers dartcatch_rt dartcatch_shm GTest::gtest_main dartcatch_warnings)
 add_test(NAME vm_can COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-vm-tests.sh --build ${CMAKE_BINARY_DIR} can)
 # Alone: the emulated VM takes a whole core, and its timings should not be squeezed further.
 set_tests_properties(vm_can PROPERTIES LABELS vm RUN_SERIAL TRUE TIMEOUT 900)

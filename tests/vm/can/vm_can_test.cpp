@@ -16,12 +16,18 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "dartcatch/drivers/can/can_sink.hpp"
 #include "dartcatch/drivers/can/socketcan.hpp"
+#include "dartcatch/rt/pipeline/transmit_telemetry.hpp"
+#include "dartcatch/shm/publisher.hpp"
 #include "dbc_reader.hpp"
+#include "json_value.hpp"
 #include "source_tree.hpp"
 
 namespace {
@@ -239,6 +245,72 @@ TEST(VmCan, KernelTransmitStampsReachTheListenerWithTheirTriggerSequence) {
     EXPECT_GT(st.transmit_ns, st.trigger_ns) << k;
     EXPECT_FALSE(st.hardware_stamp) << "vcan has no hardware stamps";
   }
+}
+
+// From the kernel's stamps to `dartcatch latency`, without the tracker (whose setpoints depend on
+// how much CPU the emulated cell gets): this process plays the appliance's part — a segment, the
+// pipeline's TransmitTelemetry as the CAN sink's listener — and the profiler, another process,
+// reads the CAN TX ring. Its CAN TX counts equal the sink's own; nothing is lost or unmatched.
+// (There are no tracker records, so the CAN TX records join no trigger: counted as unjoined.)
+TEST(VmCan, ProfilerReadsTheSinksTransmitStampsFromSharedMemory) {
+  make_vcan("dcv12");
+  const std::string prefix = "/dcvm-cantx";
+  const std::string json = "/tmp/dcvm-cantx-latency.json";
+  std::remove(json.c_str());
+  dartcatch::shm::SegmentConfig segment;
+  segment.slot_count = 4;
+  segment.max_frame_bytes = 4096;
+  segment.max_readers = 1;
+  segment.reader_ring_capacity = 4;
+  segment.telemetry_capacity = 256;
+  auto created = dartcatch::shm::Publisher::create(prefix + "-cam0", segment);
+  ASSERT_TRUE(created.has_value()) << created.error().message;
+  std::optional<dartcatch::shm::Publisher> publisher(std::move(*created));
+  dartcatch::rt::TransmitTelemetry telemetry(publisher->can_tx(), publisher->can_tx_counters());
+  publisher->can_tx_counters().active.store(1);
+  CanSink sink(sink_config("dcv12"));
+  ASSERT_TRUE(sink.set_transmit_listener(&telemetry));
+  ASSERT_TRUE(sink.start().has_value());
+
+  FILE* profiler = popen(("dartcatch latency --prefix " + prefix + " --wait 60 --interval 0.2 --quiet --json " + json + " 2>&1").c_str(), "r");
+  ASSERT_NE(profiler, nullptr);
+  ASSERT_TRUE(eventually([&] { return std::filesystem::exists(json); }, 60)) << "the profiler never attached";
+  constexpr std::uint32_t kCount = 30;
+  for (std::uint32_t i = 0; i < kCount; ++i) {
+    Setpoint s = setpoint(i);
+    s.trigger_sequence = 500 + i;
+    sink.offer(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(eventually([&] { return sink.stats().tx_stamps >= sink.stats().sent && sink.stats().sent > 0; }));
+  sink.stop();  // its last counts are in the segment now
+  sink.set_transmit_listener(nullptr);
+  const auto stats = sink.stats();
+  const std::size_t samples = sink.trigger_to_tx_ns().size();
+  publisher.reset();  // retired: the profiler reads what is left and ends
+  std::string output;
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, profiler) != nullptr) output += buffer;
+  ASSERT_EQ(pclose(profiler), 0) << output;
+
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const dartcatch::test::JsonValue j = dartcatch::test::JsonParser::parse(text);
+  std::printf("profiler's CAN TX counts: %s\n", text.substr(text.find("\"can\""), text.find('}', text.find("\"can\"")) - text.find("\"can\"") + 1).c_str());
+  EXPECT_TRUE(std::get<bool>(j["stopped"].v));
+  const auto& can = j["can"];
+  EXPECT_TRUE(std::get<bool>(can["active"].v));
+  EXPECT_EQ(can["sent"].number(), static_cast<double>(stats.sent));
+  EXPECT_EQ(can["stamped"].number(), static_cast<double>(stats.tx_stamps));
+  EXPECT_EQ(can["records"].number(), static_cast<double>(stats.tx_stamps));
+  EXPECT_EQ(can["records_lost"].number(), 0);
+  EXPECT_EQ(can["unmatched"].number(), 0);
+  EXPECT_EQ(can["without_stamp"].number(), 0);  // vcan stamps every frame
+  EXPECT_GT(stats.tx_stamps, 0u);
+  const auto& trigger_to_tx = j["stages"]["trigger_to_can_tx"]["since_start"];
+  EXPECT_EQ(trigger_to_tx["count"].number(), static_cast<double>(samples));  // the run summary's samples
+  EXPECT_EQ(j["stages"]["setpoint_to_can_tx"]["since_start"]["count"].number(), static_cast<double>(samples));
+  EXPECT_GT(trigger_to_tx["p50_us"].number(), 3000.0 - 1.0);  // the trigger was 3 ms before the offer
 }
 
 TEST(VmCan, CanFdSetpointsCarryTheExtension) {
