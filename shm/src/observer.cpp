@@ -32,6 +32,11 @@ std::expected<Observer, ObserveError> Observer::observe(const std::string& name)
     return refuse(ObserveFailure::system, name, std::string("fstat failed: ") + std::strerror(e));
   }
   const auto bytes = static_cast<std::size_t>(st.st_size);
+  // The producer creates the name first and sizes it next: empty is "not yet", not "other".
+  if (bytes == 0) {
+    close(fd);
+    return refuse(ObserveFailure::not_live, name, "not live yet (being created by its producer: not sized yet)");
+  }
   if (bytes < sizeof(SegmentHeader)) {
     close(fd);
     return refuse(ObserveFailure::incompatible, name,
@@ -71,7 +76,7 @@ std::expected<Observer, ObserveError> Observer::observe(const std::string& name)
     close(fd);
     return refuse(kind, name, refused);
   }
-  // Everything up to the payloads: header, tables, latest state, telemetry. Pixels are not needed.
+  // Everything up to the payloads: header, tables, latest state, telemetry, CAN TX. Pixels are not needed.
   void* p = mmap(nullptr, wanted, PROT_READ, MAP_SHARED, fd, 0);
   const int e = errno;
   close(fd);
