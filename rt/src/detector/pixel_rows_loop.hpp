@@ -6,6 +6,7 @@
 // unit gets its own copy, compiled with its own instruction set, and the linker can never hand
 // one unit's copy to another.
 #include <cstdint>
+#include <type_traits>
 
 #include "detector/row_kernels.hpp"
 
@@ -64,6 +65,19 @@ template <class Classify, class Filter>
     below_any = j + 2 < job.height && classify_plane_row(j + 2, below);
   }
   return totals;
+}
+
+// f(std::integral_constant<ColourForm, form>{}): one instantiation per form, so each loop keeps
+// its constants in registers (one loop holding all four forms shared one frame and spilled them).
+template <class F>
+[[gnu::always_inline]] inline PixelRowsTotals for_colour_form(ColourForm form, F&& f) {
+  switch (form) {
+    case ColourForm::blue_low_red: return f(std::integral_constant<ColourForm, ColourForm::blue_low_red>{});
+    case ColourForm::blue_low_green: return f(std::integral_constant<ColourForm, ColourForm::blue_low_green>{});
+    case ColourForm::blue_only: return f(std::integral_constant<ColourForm, ColourForm::blue_only>{});
+    case ColourForm::general: break;
+  }
+  return f(std::integral_constant<ColourForm, ColourForm::general>{});
 }
 
 }  // namespace

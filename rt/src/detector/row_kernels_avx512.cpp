@@ -237,8 +237,6 @@ template <ColourForm kForm>
   return kept;
 }
 
-// One function per form, so each loop keeps its constants in registers (one loop holding all
-// four forms shared one frame and spilled them).
 template <ColourForm kForm>
 [[gnu::noinline]] PixelRowsTotals pixel_rows_of(const PixelRowsJob& job) {
   const Vectors v = broadcast(*job.thresholds);
@@ -255,13 +253,7 @@ template <ColourForm kForm>
 }
 
 PixelRowsTotals pixel_rows(const PixelRowsJob& job) {
-  switch (job.thresholds->form) {
-    case ColourForm::blue_low_red: return pixel_rows_of<ColourForm::blue_low_red>(job);
-    case ColourForm::blue_low_green: return pixel_rows_of<ColourForm::blue_low_green>(job);
-    case ColourForm::blue_only: return pixel_rows_of<ColourForm::blue_only>(job);
-    case ColourForm::general: break;
-  }
-  return pixel_rows_of<ColourForm::general>(job);
+  return for_colour_form(job.thresholds->form, [&](auto form) { return pixel_rows_of<form.value>(job); });
 }
 
 constexpr RowKernels kAvx512{pixel_rows};
