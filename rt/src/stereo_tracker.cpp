@@ -10,15 +10,29 @@ namespace dartcatch::rt {
 std::optional<MeasurementModel> parse_measurement_model(std::string_view name) {
   if (name == "viewline-midpoint") return MeasurementModel::viewline_midpoint;
   if (name == "per-camera") return MeasurementModel::per_camera;
+  if (name == "per-camera-com") return MeasurementModel::per_camera_com;
   return std::nullopt;
 }
 
 std::string_view measurement_model_name(MeasurementModel model) {
-  return model == MeasurementModel::per_camera ? "per-camera" : "viewline-midpoint";
+  switch (model) {
+    case MeasurementModel::per_camera: return "per-camera";
+    case MeasurementModel::per_camera_com: return "per-camera-com";
+    case MeasurementModel::viewline_midpoint: break;
+  }
+  return "viewline-midpoint";
 }
 
+namespace {
+TrackerConfig tracker_config_for(const StereoConfig& config) {
+  TrackerConfig t = config.tracker;
+  t.track_centre_of_mass = config.model == MeasurementModel::per_camera_com;
+  return t;
+}
+}  // namespace
+
 StereoTracker::StereoTracker(std::vector<CameraModel> cameras, const StereoConfig& config)
-    : cameras_(std::move(cameras)), config_(config), manager_(config.tracker) {}
+    : cameras_(std::move(cameras)), config_(config), manager_(tracker_config_for(config)) {}
 
 namespace {
 // Per-camera model: at most this many cameras, and this many candidates per camera of cameras 0
@@ -65,7 +79,7 @@ std::span<const TrackPrediction> StereoTracker::process(std::int64_t step_ns,
                                                        std::span<const CameraDetections> per_camera) {
   ++stats_.steps;
   measurement_count_ = 0;
-  if (config_.model == MeasurementModel::per_camera) return process_per_camera(step_ns, per_camera);
+  if (config_.model != MeasurementModel::viewline_midpoint) return process_per_camera(step_ns, per_camera);
   if (per_camera.size() < 2 || cameras_.size() < 2 || !per_camera[0].usable || !per_camera[1].usable) {
     ++stats_.steps_without_pair;
     return manager_.process(step_ns, {});
@@ -118,11 +132,18 @@ std::span<const TrackPrediction> StereoTracker::process_per_camera(std::int64_t 
         ++stats_.views_over_capacity;
         continue;
       }
-      const auto view = make_view_measurement(cameras_[c], static_cast<int>(c), {cand.x, cand.y},
+      auto view = make_view_measurement(cameras_[c], static_cast<int>(c), {cand.x, cand.y},
                                               pixel_covariance(cand), d.mid_exposure_ns);
       if (!view) {
         ++stats_.views_rejected;
         continue;
+      }
+      if (config_.model == MeasurementModel::per_camera_com) {
+        if (const auto axis = make_axis_view(cameras_[c], static_cast<int>(c), {cand.x, cand.y}, cand.axis_angle,
+                                             cand.axis_sigma)) {
+          view->axis = *axis;
+          view->has_axis = true;
+        }
       }
       if (c < 2 && k < kMaxSeedCandidates) view_of[c][k] = static_cast<int>(n_views);
       views_[n_views++] = *view;

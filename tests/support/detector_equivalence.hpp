@@ -44,16 +44,21 @@ inline bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(
 
 inline bool identical(const rt::Candidate& a, const rt::Candidate& b) {
   return a == b && same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.cov_xx, b.cov_xx) &&
-         same_bits(a.cov_xy, b.cov_xy) && same_bits(a.cov_yy, b.cov_yy);
+         same_bits(a.cov_xy, b.cov_xy) && same_bits(a.cov_yy, b.cov_yy) && same_bits(a.axis_angle, b.axis_angle) &&
+         same_bits(a.axis_major_px2, b.axis_major_px2) && same_bits(a.axis_minor_px2, b.axis_minor_px2) &&
+         same_bits(a.axis_sigma, b.axis_sigma);
 }
 
 inline std::string describe(const rt::Candidate& c) {
-  char buffer[320];
+  char buffer[480];
   std::snprintf(buffer, sizeof buffer,
-                "{x %.17g (%016llx) y %.17g (%016llx) score %d pixels %d cov %.17g %.17g %.17g clipped %d}", c.x,
-                static_cast<unsigned long long>(std::bit_cast<std::uint64_t>(c.x)), c.y,
+                "{x %.17g (%016llx) y %.17g (%016llx) score %d pixels %d cov %.17g %.17g %.17g clipped %d "
+                "axis %.17g (%016llx) spread %.17g %.17g sigma %.17g}",
+                c.x, static_cast<unsigned long long>(std::bit_cast<std::uint64_t>(c.x)), c.y,
                 static_cast<unsigned long long>(std::bit_cast<std::uint64_t>(c.y)), c.score, c.pixels, c.cov_xx,
-                c.cov_xy, c.cov_yy, c.clipped ? 1 : 0);
+                c.cov_xy, c.cov_yy, c.clipped ? 1 : 0, c.axis_angle,
+                static_cast<unsigned long long>(std::bit_cast<std::uint64_t>(c.axis_angle)), c.axis_major_px2,
+                c.axis_minor_px2, c.axis_sigma);
   return buffer;
 }
 

@@ -67,9 +67,6 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
   c.translation = Eigen::Vector3d(-0.45, 0.0, 0.0);
   const CameraModel b(c);
   const CameraModel* cams[2] = {&a, &b};
-  TrackerConfig config;
-  config.max_silence_ns = 1'000'000'000;
-  TrajectoryManager manager(config);
   std::vector<std::vector<ViewMeasurement>> views;
   std::vector<std::vector<SeedPoint>> seeds;
   for (int k = 0; k < 30; ++k) {
@@ -84,7 +81,12 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
                                                           2.5 - 6.0 * t)
                                         : Eigen::Vector3d(-0.5 + 0.05 * p, 0.3 + 0.01 * k, 1.5);
         const auto pixel = cams[cam]->project(x);
-        const auto m = make_view_measurement(*cams[cam], cam, *pixel, Eigen::Matrix2d::Identity(), t_ns + cam * 20'000);
+        auto m = make_view_measurement(*cams[cam], cam, *pixel, Eigen::Matrix2d::Identity(), t_ns + cam * 20'000);
+        // An image axis along the flight for the centre-of-mass model (every other view).
+        if (p % 2 == 0) {
+          m->axis = *make_axis_view(*cams[cam], cam, *pixel, 0.3 + 0.1 * cam, 0.05);
+          m->has_axis = true;
+        }
         vs.push_back(*m);
       }
     }
@@ -98,15 +100,22 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
     views.push_back(vs);
     seeds.push_back(ss);
   }
-  long predictions = 0;
-  const long before = test::allocation_count();
-  for (std::size_t k = 0; k < views.size(); ++k) {
-    predictions += static_cast<long>(manager.process_views(static_cast<std::int64_t>(k) * kStepNs, views[k], seeds[k]).size());
+  for (const bool centre_of_mass : {false, true}) {
+    TrackerConfig config;
+    config.max_silence_ns = 1'000'000'000;
+    config.track_centre_of_mass = centre_of_mass;
+    TrajectoryManager manager(config);
+    long predictions = 0;
+    const long before = test::allocation_count();
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      predictions +=
+          static_cast<long>(manager.process_views(static_cast<std::int64_t>(k) * kStepNs, views[k], seeds[k]).size());
+    }
+    EXPECT_EQ(test::allocation_count() - before, 0) << "centre of mass " << centre_of_mass;
+    EXPECT_GT(predictions, 0) << "centre of mass " << centre_of_mass;
+    EXPECT_GT(manager.measurements_ignored(), 0u);
+    EXPECT_GT(manager.trajectories_started(), kMaxTrajectories);
   }
-  EXPECT_EQ(test::allocation_count() - before, 0);
-  EXPECT_GT(predictions, 0);
-  EXPECT_GT(manager.measurements_ignored(), 0u);
-  EXPECT_GT(manager.trajectories_started(), kMaxTrajectories);
 }
 
 TEST(EstimatorAllocation, TriangulateAllocatesNothing) {

@@ -90,6 +90,15 @@ TEST(FastDetectorEquivalence, ComparisonReportsEveryKindOfDifference) {
   EXPECT_FALSE(test::candidate_difference(list_a, list_signed_zero).empty());
 
   b = a;
+  b.axis_angle = std::nextafter(a.axis_angle, 1.0);  // the orientation fields are compared too
+  const Candidate list_axis[] = {a, b};
+  EXPECT_NE(test::candidate_difference(list_a, list_axis).find("candidate 1"), std::string::npos);
+  b = a;
+  b.axis_sigma = 0.5;
+  const Candidate list_axis_sigma[] = {a, b};
+  EXPECT_FALSE(test::candidate_difference(list_a, list_axis_sigma).empty());
+
+  b = a;
   b.clipped = true;
   const Candidate list_clipped[] = {b, a};
   EXPECT_NE(test::candidate_difference(list_a, list_clipped).find("candidate 0"), std::string::npos);

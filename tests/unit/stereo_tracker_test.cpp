@@ -5,6 +5,8 @@
 
 #include "allocation_counter.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -102,6 +104,8 @@ TEST(StereoTracker, ParsesAndNamesTheMeasurementModels) {
   EXPECT_EQ(parse_measurement_model("viewline-midpoint"), MeasurementModel::viewline_midpoint);
   EXPECT_FALSE(parse_measurement_model("midpoint"));
   EXPECT_EQ(measurement_model_name(MeasurementModel::per_camera), "per-camera");
+  EXPECT_EQ(parse_measurement_model("per-camera-com"), MeasurementModel::per_camera_com);
+  EXPECT_EQ(measurement_model_name(MeasurementModel::per_camera_com), "per-camera-com");
   EXPECT_EQ(StereoConfig{}.model, MeasurementModel::per_camera);
 }
 
@@ -155,21 +159,124 @@ TEST(StereoTracker, PerCameraModelUsesAThirdCamera) {
   EXPECT_LT(true_hit_error(r3.last), 0.003);
 }
 
+// A wobbling dart: the centre of mass follows dart_at(), the axis swings about the flight
+// direction by up to 30 degrees (decaying, 12 Hz, an elliptic cone as the simulator's), and each
+// camera sees the flight centre 85 mm behind the centre of mass, with the axis' image angle.
+Eigen::Vector3d wobbling_axis(double s) {
+  const double g = kGravity;
+  const Eigen::Vector3d v = Eigen::Vector3d(-0.1, 1.4 - g * s, -6.0).normalized();
+  const Eigen::Vector3d u1 = (Eigen::Vector3d::UnitX() - v.x() * v).normalized();
+  const Eigen::Vector3d u2 = v.cross(u1);
+  const double envelope = 0.52 * std::exp(-s / 0.25), w = 2.0 * 3.14159265358979 * 12.0 * s;
+  return (v + std::tan(envelope * std::sin(w + 0.4)) * u2 - std::tan(0.7 * envelope * std::sin(w + 1.9)) * u1)
+      .normalized();
+}
+
+Steps make_wobbling_steps(const std::vector<CameraModel>& cams, int steps) {
+  Steps out;
+  for (int k = 0; k < steps; ++k) {
+    std::vector<std::vector<Candidate>> per_camera;
+    for (std::size_t c = 0; c < cams.size(); ++c) {
+      const double s = static_cast<double>(exposure_ns(k, static_cast<int>(c))) * 1e-9;
+      const Eigen::Vector3d axis = wobbling_axis(s);
+      const Eigen::Vector3d flight = dart_at(s) - 0.085 * axis;
+      const auto pixel = cams[c].project(flight);
+      const Eigen::Vector2d along = *cams[c].project(flight + 1e-5 * axis) - *cams[c].project(flight - 1e-5 * axis);
+      Candidate cand;
+      cand.x = pixel->x();
+      cand.y = pixel->y();
+      cand.score = 20;
+      cand.pixels = 30;
+      cand.cov_xx = cand.cov_yy = 0.04;
+      cand.axis_angle = std::atan2(along.y(), along.x());
+      cand.axis_sigma = 0.02;
+      per_camera.push_back({cand});
+    }
+    out.candidates.push_back(per_camera);
+  }
+  return out;
+}
+
+// Where the tip crosses the board (bisection on the tip's z).
+Eigen::Vector2d true_tip_hit() {
+  auto tip = [](double s) -> Eigen::Vector3d { return dart_at(s) + 0.055 * wobbling_axis(s); };
+  double lo = 0.2, hi = 0.5;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (tip(mid).z() > 0.0 ? lo : hi) = mid;
+  }
+  return tip(lo).head<2>();
+}
+
+TEST(StereoTracker, CentreOfMassModelTracksAWobblingDartBetterThanTheFlight) {
+  const auto cams = rig();
+  const Steps steps = make_wobbling_steps(cams, 16);
+  const Eigen::Vector2d truth = true_tip_hit();
+  for (const std::size_t n : {std::size_t{2}, std::size_t{3}}) {
+    const std::vector<CameraModel> used(cams.begin(), cams.begin() + static_cast<std::ptrdiff_t>(n));
+    StereoConfig flight_config, com_config;
+    com_config.model = MeasurementModel::per_camera_com;
+    StereoTracker flight(used, flight_config), com(used, com_config);
+    const RunResult rf = run(flight, steps, n, [](int, int) { return false; });
+    const RunResult rc = run(com, steps, n, [](int, int) { return false; });
+    ASSERT_GT(rc.predictions, 10) << n << " cameras";
+    const double ef = (rf.last.hit.xy - truth).norm(), ec = (rc.last.hit.xy - truth).norm();
+    std::printf("[com] %zu cameras: last hit error flight model %.2f mm, centre-of-mass model %.2f mm\n", n,
+                1e3 * ef, 1e3 * ec);
+    EXPECT_LT(ec, 0.005) << n << " cameras";
+    EXPECT_LT(ec, 0.5 * ef) << n << " cameras";
+    EXPECT_EQ(com.trajectories().trajectories_started(), 1u);
+  }
+}
+
+TEST(StereoTracker, CentreOfMassModelHitsASteadyDartsTip) {
+  // No wobble: the axis is the flight direction, the flight centre 85 mm behind the centre of mass.
+  const auto cams = rig();
+  Steps steps = make_steps(cams, 16);
+  for (std::size_t k = 0; k < steps.candidates.size(); ++k)
+    for (std::size_t c = 0; c < 2; ++c) {
+      const double s = static_cast<double>(exposure_ns(static_cast<int>(k), static_cast<int>(c))) * 1e-9;
+      const Eigen::Vector3d v = Eigen::Vector3d(-0.1, 1.4 - kGravity * s, -6.0).normalized();
+      const Eigen::Vector3d flight = dart_at(s) - 0.085 * v;
+      const auto pixel = cams[c].project(flight);
+      const Eigen::Vector2d along = *cams[c].project(flight + 1e-5 * v) - *cams[c].project(flight - 1e-5 * v);
+      Candidate& cand = steps.candidates[k][c][0];
+      cand.x = pixel->x();
+      cand.y = pixel->y();
+      cand.axis_angle = std::atan2(along.y(), along.x());
+      cand.axis_sigma = 0.02;
+    }
+  StereoConfig config;
+  config.model = MeasurementModel::per_camera_com;
+  StereoTracker tracker({cams[0], cams[1]}, config);
+  const RunResult r = run(tracker, steps, 2, [](int, int) { return false; });
+  EXPECT_EQ(r.predictions, 15);
+  EXPECT_LT(true_hit_error(r.last), 0.003);
+  // The impact is the tip's: the centre of mass' crossing less 55 mm at the dart's speed.
+  const double s_com = 2.4 / 6.0;
+  const double speed = Eigen::Vector3d(-0.1, 1.4 - kGravity * s_com, -6.0).norm();
+  EXPECT_NEAR(static_cast<double>(r.last.hit.t_impact_ns) * 1e-9, s_com - 0.055 / speed, 1e-3);
+}
+
 TEST(StereoTracker, PerCameraProcessAllocatesNothing) {
   const auto cams = rig();
-  const Steps steps = make_steps(cams, 16);
-  StereoTracker tracker(cams, StereoConfig{});
-  std::vector<CameraDetections> per_camera(3);
-  const long before = test::allocation_count();
-  int predictions = 0;
-  for (std::size_t k = 0; k < steps.candidates.size(); ++k) {
-    for (std::size_t c = 0; c < 3; ++c) {
-      per_camera[c] = {steps.candidates[k][c], exposure_ns(static_cast<int>(k), static_cast<int>(c)), true};
+  const Steps steps = make_wobbling_steps(cams, 16);
+  for (const MeasurementModel model : {MeasurementModel::per_camera, MeasurementModel::per_camera_com}) {
+    StereoConfig config;
+    config.model = model;
+    StereoTracker tracker(cams, config);
+    std::vector<CameraDetections> per_camera(3);
+    const long before = test::allocation_count();
+    int predictions = 0;
+    for (std::size_t k = 0; k < steps.candidates.size(); ++k) {
+      for (std::size_t c = 0; c < 3; ++c) {
+        per_camera[c] = {steps.candidates[k][c], exposure_ns(static_cast<int>(k), static_cast<int>(c)), true};
+      }
+      predictions += static_cast<int>(tracker.process(static_cast<std::int64_t>(k) * kStepNs, per_camera).size());
     }
-    predictions += static_cast<int>(tracker.process(static_cast<std::int64_t>(k) * kStepNs, per_camera).size());
+    EXPECT_EQ(test::allocation_count() - before, 0) << measurement_model_name(model);
+    EXPECT_GT(predictions, 0) << measurement_model_name(model);
   }
-  EXPECT_EQ(test::allocation_count() - before, 0);
-  EXPECT_GT(predictions, 0);
 }
 
 }  // namespace

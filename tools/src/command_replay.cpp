@@ -1,8 +1,10 @@
 // dartcatch replay: run the pipeline over a recording and write its hit predictions.
 #include <cstdio>
+#include <numbers>
 
 #include "cli_args.hpp"
 #include "detector_option.hpp"
+#include "dartcatch/tools/axis_report.hpp"
 #include "dartcatch/tools/commands.hpp"
 #include "dartcatch/tools/replay_engine.hpp"
 #include "progress.hpp"
@@ -34,6 +36,12 @@ int run_replay(Args args) {
   parser.option("floor-max", &config.stereo.tracker.floor_max_m, "per-camera model: largest learnt floor, m");
   parser.option("tip-wobble-ratio", &config.stereo.tracker.tip_wobble_ratio,
                 "per-camera model: the tip's swing per unit of the flight's (adds to the hit covariance)");
+  std::string axes;
+  double axis_prior_deg = 15.0;
+  parser.option("axes", &axes,
+                "also measure the dart's 3D axis from cameras 0 and 1 against the recording's truth: CSV file to "
+                "write, summary printed (docs/estimator.md, section 10)");
+  parser.option("axis-prior", &axis_prior_deg, "with --axes: the flight-direction prior's sigma, degrees");
   add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
   if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;
@@ -49,7 +57,13 @@ int run_replay(Args args) {
     return 2;
   }
   Progress progress("replay: triggers");
-  auto result = replay_recording(dir, config, std::ref(progress));
+  AxisReporter axis_reporter(axis_prior_deg * std::numbers::pi / 180.0);
+  ReplayTriggerHook hook;
+  if (!axes.empty()) {
+    hook = [&axis_reporter](const Recording& rec, const TriggerRow& trigger,
+                            std::span<const rt::CameraDetections> cams) { axis_reporter.observe(rec, trigger, cams); };
+  }
+  auto result = replay_recording(dir, config, std::ref(progress), hook);
   if (!result) {
     std::fprintf(stderr, "dartcatch replay: %s\n", result.error().message.c_str());
     return 1;
@@ -59,6 +73,13 @@ int run_replay(Args args) {
     return 1;
   }
   std::fputs(format_replay_counts(*result).c_str(), stdout);
+  if (!axes.empty()) {
+    if (auto w = write_axis_samples(axes, axis_reporter.report()); !w) {
+      std::fprintf(stderr, "dartcatch replay: %s\n", w.error().message.c_str());
+      return 1;
+    }
+    std::fputs(format_axis_report(axis_reporter.report()).c_str(), stdout);
+  }
   return 0;
 }
 

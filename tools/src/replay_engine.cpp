@@ -10,7 +10,7 @@
 namespace dartcatch::tools {
 
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
-                                      const ReplayProgress& progress) {
+                                      const ReplayProgress& progress, const ReplayTriggerHook& hook) {
   auto recording = read_recording(dir);
   if (!recording) return std::unexpected(recording.error());
   const Recording& rec = *recording;
@@ -74,6 +74,7 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
       counts.detections += found.size();
       per_camera[c] = {found, row.t_ns + rec.exposure_ns / 2, true};
     }
+    if (hook) hook(rec, trigger, per_camera);
     for (const rt::TrackPrediction& p : tracker.process(trigger.t_ns, per_camera)) {
       result.predictions.push_back({trigger.t_ns, p.track_id, p.hit.xy.x(), p.hit.xy.y(), p.hit.covariance(0, 0),
                                     p.hit.covariance(0, 1), p.hit.covariance(1, 1), p.hit.t_impact_ns, p.measurements});

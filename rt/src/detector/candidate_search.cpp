@@ -2,6 +2,8 @@
 // the candidate's numbers (step 8) and the final order with suppression (step 9).
 #include "detector/candidate_search.hpp"
 
+#include <cmath>
+
 namespace dartcatch::rt::detail {
 
 CandidateSearch::CandidateSearch(const DetectorConfig& config)
@@ -104,6 +106,31 @@ void CandidateSearch::fill_candidate(const Moments& m, int best, int pixels, con
   c.cov_xy = centroid_variance(m.n, m.sij, m.si, m.sj);
   c.cov_yy = centroid_variance(m.n, m.sjj, m.sj, m.sj) + base;
   c.clipped = region.x0 <= 1 || region.y0 <= 1 || region.x1 >= plane_w - 1 || region.y1 >= plane_h - 1;
+}
+
+void CandidateSearch::fill_orientation(const Moments& blob, Candidate& c) {
+  const double n = static_cast<double>(blob.n);
+  // The pixels' spread is n times the centroid's variance.
+  const double sxx = centroid_variance(blob.n, blob.sii, blob.si, blob.si) * n;
+  const double sxy = centroid_variance(blob.n, blob.sij, blob.si, blob.sj) * n;
+  const double syy = centroid_variance(blob.n, blob.sjj, blob.sj, blob.sj) * n;
+  const double half_diff = 0.5 * (sxx - syy);
+  const double radius = std::sqrt(half_diff * half_diff + sxy * sxy);
+  const double mean = 0.5 * (sxx + syy);
+  c.axis_major_px2 = mean + radius;
+  c.axis_minor_px2 = std::max(0.0, mean - radius);
+  c.axis_angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  // Sampling error of the angle: in the principal frame the angle is spread_xy / (major - minor)
+  // and var(spread_xy) = E[x² y²] / n = major·minor / n for independent coordinates. Each pixel
+  // is a unit square (its own spread 1/12 px² per axis), so a one-pixel-wide line is not exact.
+  constexpr double kUnknownAngleSigma = 0.9068996821171089;  // pi / sqrt(12)
+  constexpr double kPixelSpread = 1.0 / 12.0;
+  const double separation = 2.0 * radius;
+  const double sigma =
+      separation > 0.0
+          ? std::sqrt((c.axis_major_px2 + kPixelSpread) * (c.axis_minor_px2 + kPixelSpread) / n) / separation
+          : kUnknownAngleSigma;
+  c.axis_sigma = std::min(sigma, kUnknownAngleSigma);
 }
 
 void CandidateSearch::order_candidates(int scored_count, DetectorStats& stats) {

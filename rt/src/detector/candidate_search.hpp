@@ -89,6 +89,8 @@ class CandidateSearch {
   void order_candidates(int scored_count, DetectorStats& stats);
   void fill_candidate(const Moments& m, int best, int pixels, const PlaneRect& region, int plane_w,
                       int plane_h, int offset_x, int offset_y, Scored& out) const;
+  // The principal axis of the blob's pixels (Candidate::axis_*).
+  static void fill_orientation(const Moments& blob, Candidate& c);
 
   DetectorConfig config_;
   int leaf_size_;  // config values made safe once (docs/detector.md, "Defaults")
@@ -191,14 +193,15 @@ bool CandidateSearch::score_region(const Plane& plane, const PlaneRect& region, 
     }
   }
   if (best == 0) return false;
-  if (config_.position == CandidatePosition::blob_centroid) {
-    // Centroid of every filtered pixel of the region (there is at least one: best > 0).
-    m = Moments{};
-    for (int j = region.y0; j < region.y1; ++j) {
-      plane.for_each_filtered(j, region.x0, region.x1, [&m, j](int i) { m.add(i, j); });
-    }
+  // Every filtered pixel of the region (there is at least one: best > 0): the blob's shape
+  // (orientation) and, by default, its position.
+  Moments blob;
+  for (int j = region.y0; j < region.y1; ++j) {
+    plane.for_each_filtered(j, region.x0, region.x1, [&blob, j](int i) { blob.add(i, j); });
   }
+  if (config_.position == CandidatePosition::blob_centroid) m = blob;
   fill_candidate(m, best, plane.count(region), region, pw, ph, offset_x, offset_y, out);
+  fill_orientation(blob, out.candidate);
   return true;
 }
 

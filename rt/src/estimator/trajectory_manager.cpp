@@ -245,7 +245,10 @@ std::size_t TrajectoryManager::make_predictions(const std::array<bool, kMaxTraje
     out = {t.id, t.measurements, *hit};
     out.hit.covariance.diagonal().array() += t.hit_extra_var;
     const double speed = hit->velocity.norm();
-    if (speed > 0.0) out.hit.t_impact_ns -= static_cast<std::int64_t>(std::llround(config_.tip_lead_m / speed * 1e9));
+    // The tip leads the tracked point along its path (the flight by tip_lead_m; the centre of
+    // mass by com_to_tip_m).
+    const double lead = config_.track_centre_of_mass ? config_.com_to_tip_m : config_.tip_lead_m;
+    if (speed > 0.0) out.hit.t_impact_ns -= static_cast<std::int64_t>(std::llround(lead / speed * 1e9));
   }
   return predictions;
 }

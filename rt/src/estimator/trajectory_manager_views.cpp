@@ -54,6 +54,118 @@ void TrajectoryManager::update_with_view(Trajectory& t, const ViewMeasurement& m
   t.hit_extra_var = config_.tip_wobble_ratio * config_.tip_wobble_ratio * t.floor_var;
 }
 
+namespace {
+// At most one view per camera per step (kMaxViewsPerStep views, so at most that many cameras).
+constexpr std::size_t kMaxStepViews = kMaxViewsPerStep;
+
+Eigen::Vector3d direction_of(const BallisticFilter& f) {
+  const Eigen::Vector3d v = f.state().tail<3>();
+  const double n = v.norm();
+  return n > 0.0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d(0.0, 0.0, -1.0);
+}
+}  // namespace
+
+std::uint32_t TrajectoryManager::update_centre_of_mass(Trajectory& t, std::span<const ViewMeasurement> views) const {
+  const double lever = config_.com_to_flight_m;
+  const double floor_m = std::sqrt(t.floor_var);
+  const double prior_var = t.wobble_var;
+  // 1. One view per camera, gated where the flight centre is if the axis is the flight
+  //    direction, with the prior's spread of the axis as extra noise.
+  std::array<int, kMaxStepViews> chosen{};
+  std::size_t n_chosen = 0;
+  for (std::size_t begin = 0; begin < views.size();) {
+    std::size_t end = begin + 1;
+    while (end < views.size() && views[end].camera == views[begin].camera) ++end;
+    int best = -1;
+    double best_d2 = config_.view_gate_chi2;
+    for (std::size_t i = begin; i < end; ++i) {
+      const ViewMeasurement& m = views[i];
+      BallisticFilter predicted = t.filter;
+      predicted.predict_to(m.t_ns);
+      const Eigen::Vector3d d = direction_of(predicted);
+      const Eigen::Vector3d flight = predicted.state().head<3>() - lever * d;
+      const Eigen::Matrix3d spread = prior_var * (Eigen::Matrix3d::Identity() - d * d.transpose());
+      const Eigen::Matrix2d noise = view_noise(m, flight, floor_m) + lever * lever * m.h * spread * m.h.transpose();
+      const double d2 = predicted.mahalanobis2(m.h, m.b - lever * (m.h * d), noise);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best >= 0 && n_chosen < chosen.size()) chosen[n_chosen++] = best;
+    begin = end;
+  }
+  if (n_chosen == 0) return 0;
+
+  // 2. The step's axis: the chosen views' image planes and the prior about the flight direction.
+  std::array<AxisView, kMaxStepViews> axis_views{};
+  std::size_t n_axis = 0;
+  for (std::size_t k = 0; k < n_chosen; ++k) {
+    const ViewMeasurement& m = views[static_cast<std::size_t>(chosen[k])];
+    if (m.has_axis) axis_views[n_axis++] = m.axis;
+  }
+  const Eigen::Vector3d d = direction_of(t.filter);
+  Eigen::Vector3d axis = d;
+  Eigen::Matrix3d axis_cov = prior_var * (Eigen::Matrix3d::Identity() - d * d.transpose());
+  if (const auto e = estimate_axis({axis_views.data(), n_axis}, d, std::sqrt(prior_var))) {
+    axis = e->axis;
+    axis_cov = e->covariance;
+  }
+
+  // 3. The updates, each camera at its own time. The axis' error is common to the step's views;
+  //    sequential updates would count it as independent in each, so each view carries it
+  //    n_chosen times (conservative: exact for perfectly correlated errors).
+  const double shared = static_cast<double>(n_chosen);
+  std::uint32_t took = 0;
+  for (std::size_t k = 0; k < n_chosen; ++k) {
+    const ViewMeasurement& m = views[static_cast<std::size_t>(chosen[k])];
+    t.filter.predict_to(m.t_ns);
+    const Eigen::Vector3d com = t.filter.state().head<3>();
+    const Eigen::Vector3d flight = com - lever * axis;
+    const Eigen::Vector2d b = m.b - lever * (m.h * axis);
+    const Eigen::Matrix2d axis_noise = shared * lever * lever * m.h * axis_cov * m.h.transpose();
+    const Eigen::Vector2d r = m.h * com + b;
+    const Eigen::Matrix2d predicted = m.h * t.filter.covariance().topLeftCorner<3, 3>() * m.h.transpose() +
+                                      view_noise(m, flight, 0.0) + axis_noise;
+    const double sample = (r.squaredNorm() - predicted.trace()) / (m.h * m.h.transpose()).trace();
+    t.filter.update(m.h, b, view_noise(m, flight, floor_m) + axis_noise);
+    took |= bit(chosen[k]);
+    if (t.measurements < config_.floor_settle_steps) continue;
+    const double g = config_.floor_adapt_gain;
+    const double lo = config_.floor_min_m * config_.floor_min_m;
+    const double hi = config_.floor_max_m * config_.floor_max_m;
+    t.floor_var = std::clamp((1.0 - g) * t.floor_var + g * sample, lo, hi);
+  }
+
+  // 4. The wobble: the posterior mean square of the axis' deviation from the flight direction
+  //    per transverse axis, E[|δ|²] = |δ̂|² + tr Σ, halved (EM for the prior's variance).
+  if (n_axis > 0) {
+    const Eigen::Vector3d deviation = axis - axis.dot(d) * d;
+    const double sample = 0.5 * (deviation.squaredNorm() + axis_cov.trace());
+    const double g = config_.wobble_adapt_gain;
+    const double lo = config_.axis_prior_min_rad * config_.axis_prior_min_rad;
+    const double hi = config_.axis_prior_max_rad * config_.axis_prior_max_rad;
+    t.wobble_var = std::clamp((1.0 - g) * t.wobble_var + g * sample, lo, hi);
+  }
+  // The tip, com_to_tip_m ahead of the centre of mass, swings about its path by that lever times
+  // the axis' deviation at impact: averaged out, with the learnt wobble as its variance.
+  t.hit_extra_var = config_.com_to_tip_m * config_.com_to_tip_m * t.wobble_var;
+  return took;
+}
+
+void TrajectoryManager::move_start_to_centre_of_mass(Trajectory& t) const {
+  // A start is the flight centre's state; the centre of mass is com_to_flight_m ahead along the
+  // axis, taken as the flight direction with the prior's spread.
+  const BallisticFilter& f = t.filter;
+  const Eigen::Vector3d d = direction_of(f);
+  State6 x = f.state();
+  x.head<3>() += config_.com_to_flight_m * d;
+  Cov6 p = f.covariance();
+  p.topLeftCorner<3, 3>() += config_.com_to_flight_m * config_.com_to_flight_m * t.wobble_var *
+                             (Eigen::Matrix3d::Identity() - d * d.transpose());
+  t.filter = BallisticFilter(x, p, f.time_ns(), f.q());
+}
+
 void TrajectoryManager::initialise_from_seed(Trajectory& tentative, const SeedPoint& second,
                                              std::span<const ViewMeasurement> views) const {
   const std::array<ViewMeasurement, 4> four = {tentative.first_views[0], tentative.first_views[1],
@@ -115,6 +227,15 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
   for (std::size_t s = 0; s < existing; ++s) {
     Trajectory& t = trajectories_[s];
     if (!t.initialised) continue;
+    if (config_.track_centre_of_mass) {
+      took[s] = update_centre_of_mass(t, views);
+      if (took[s] != 0) {
+        ++t.measurements;
+        t.last_update_ns = step_ns;
+        taken |= took[s];
+      }
+      continue;
+    }
     for (std::size_t begin = 0; begin < n_views;) {
       std::size_t end = begin + 1;
       while (end < n_views && views[end].camera == views[begin].camera) ++end;
@@ -144,6 +265,11 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
     const SeedPoint& seed = seeds[static_cast<std::size_t>(best)];
     initialise_from_seed(t, seed, views);
     start_floor(config_.measurement_floor_m, config_.tip_wobble_ratio, t.floor_var, t.hit_extra_var);
+    if (config_.track_centre_of_mass) {
+      t.wobble_var = config_.axis_prior_rad * config_.axis_prior_rad;
+      t.hit_extra_var = config_.com_to_tip_m * config_.com_to_tip_m * t.wobble_var;
+      if (t.initialised) move_start_to_centre_of_mass(t);
+    }
     ++t.measurements;
     t.last_update_ns = step_ns;
     took[s] = bit(seed.view_a) | bit(seed.view_b);

@@ -21,11 +21,13 @@
 
 namespace dartcatch::rt {
 
-enum class MeasurementModel { viewline_midpoint, per_camera };
+// per_camera_com: the per-camera constraints, tracking the centre of mass with the dart's axis
+// from the blobs' image axes (docs/estimator.md, section 10).
+enum class MeasurementModel { viewline_midpoint, per_camera, per_camera_com };
 
 std::optional<MeasurementModel> parse_measurement_model(std::string_view name);
 std::string_view measurement_model_name(MeasurementModel model);
-inline constexpr std::string_view kMeasurementModelChoices = "viewline-midpoint, per-camera";
+inline constexpr std::string_view kMeasurementModelChoices = "viewline-midpoint, per-camera, per-camera-com";
 
 struct StereoConfig {
   // Per camera by default: better on every scene of docs/estimator.md, section 9.

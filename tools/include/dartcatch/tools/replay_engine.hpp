@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -36,8 +37,12 @@ struct ReplayResult {
 std::string format_replay_counts(const ReplayResult& result);
 
 using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
+// Sees every trigger's detections (before the tracker), e.g. to measure the detector against the
+// recording's truth (tools/axis_report.hpp).
+using ReplayTriggerHook =
+    std::function<void(const Recording& recording, const TriggerRow& trigger, std::span<const rt::CameraDetections>)>;
 
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
-                                      const ReplayProgress& progress = {});
+                                      const ReplayProgress& progress = {}, const ReplayTriggerHook& hook = {});
 
 }  // namespace dartcatch::tools

@@ -63,6 +63,20 @@ struct TrackerConfig {
   // flight's swing (their distances from the centre of mass: 55 / 85 mm for the simulator's
   // dart); the learnt floor times this is added to the hit covariance on each axis.
   double tip_wobble_ratio = 0.65;
+  // Centre-of-mass model (tracker.model: per-camera-com; docs/estimator.md section 10). The
+  // tracked point is the centre of mass; each view sees the flight centre, com_to_flight_m
+  // behind it along the dart's axis, and the hit is where the tip, com_to_tip_m ahead, lands.
+  // The axis comes from the views' image axes and the prior "axis = flight direction" with a
+  // per-axis sigma learnt per trajectory (exponential average with wobble_adapt_gain of the
+  // axis' posterior mean square deviation), starting at axis_prior_rad, at least
+  // axis_prior_min_rad. Set by StereoTracker from its model.
+  bool track_centre_of_mass = false;
+  double com_to_flight_m = 0.085;
+  double com_to_tip_m = 0.055;
+  double axis_prior_rad = 0.2;
+  double axis_prior_min_rad = 0.02;
+  double axis_prior_max_rad = 0.6;
+  double wobble_adapt_gain = 0.2;
 };
 
 inline constexpr std::size_t kMaxTrajectories = 16;
@@ -120,6 +134,7 @@ class TrajectoryManager {
     std::int64_t last_update_ns = 0;
     double floor_var = 0.0;  // per-camera model: the learnt floor, m²
     double hit_extra_var = 0.0;  // per-camera model: the tip's swing, added to the hit covariance
+    double wobble_var = 0.0;     // centre-of-mass model: the axis' mean square deviation per axis, rad²
   };
 
   // One step's bookkeeping per slot: the index of the measurement the slot took, or -1.
@@ -138,6 +153,11 @@ class TrajectoryManager {
                            std::span<const ViewMeasurement> group) const;
   // Updates a trajectory with one view and adapts its floor from the innovation.
   void update_with_view(Trajectory& t, const ViewMeasurement& m) const;
+  // Centre-of-mass model: one view per camera (gated at the flight centre the prior axis puts
+  // it), the step's axis from their image axes, then the updates; returns the views taken.
+  std::uint32_t update_centre_of_mass(Trajectory& t, std::span<const ViewMeasurement> views) const;
+  // Centre-of-mass model: a start at the flight centre moved to the centre of mass.
+  void move_start_to_centre_of_mass(Trajectory& t) const;
   // Starts a tentative trajectory at a point nobody took (both models).
   void start_tentative(std::int64_t step_ns, const Measurement3d& m, std::size_t slot);
   std::size_t make_predictions(const std::array<bool, kMaxTrajectories>& updated,

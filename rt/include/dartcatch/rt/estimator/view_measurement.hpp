@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "dartcatch/drivers/camera_model.hpp"
+#include "dartcatch/rt/estimator/dart_axis.hpp"
 
 namespace dartcatch::rt {
 
@@ -22,6 +23,10 @@ struct ViewMeasurement {
   double depth_offset = 0.0;
   std::int64_t t_ns = 0;  // mid-exposure of this camera's frame
   int camera = 0;
+  // The blob's image axis as a plane containing the dart's 3D axis (centre-of-mass model,
+  // docs/estimator.md section 10); has_axis is false when the detector could not tell.
+  AxisView axis{};
+  bool has_axis = false;
 };
 
 // nullopt when the pixel's covariance is not positive definite or the lens model cannot be
