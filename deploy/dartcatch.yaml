@@ -149,6 +149,15 @@ tracker:
   floor_min_m: 0.0005             # the learnt floor stays within [min, max], m
   floor_max_m: 0.05
   tip_wobble_ratio: 0.65          # tip swing per unit of flight swing (adds to the hit covariance)
+  # model per-camera-com only (docs/estimator.md section 10): the centre of mass is tracked with
+  # the dart's axis from the blobs' image axes.
+  com_to_flight_m: 0.085          # the flight centre (what is detected) behind the centre of mass
+  com_to_tip_m: 0.055             # the tip ahead of the centre of mass
+  axis_prior_rad: 0.1             # the axis' starting sigma about the flight direction (per axis)
+  axis_prior_min_rad: 0.02        # the learnt wobble stays within [min, max], rad
+  axis_prior_max_rad: 0.6
+  wobble_adapt_gain: 0.4          # weight of each step's axis in the learnt wobble
+  image_axis_sigma_min_rad: 0     # smallest sigma of a detection's image axis
 
 # The capture thread (one per camera).
 capture:

@@ -139,8 +139,9 @@ std::span<const TrackPrediction> StereoTracker::process_per_camera(std::int64_t 
         continue;
       }
       if (config_.model == MeasurementModel::per_camera_com) {
+        const double sigma = std::max(cand.axis_sigma, config_.tracker.image_axis_sigma_min_rad);
         if (const auto axis = make_axis_view(cameras_[c], static_cast<int>(c), {cand.x, cand.y}, cand.axis_angle,
-                                             cand.axis_sigma)) {
+                                             sigma)) {
           view->axis = *axis;
           view->has_axis = true;
         }

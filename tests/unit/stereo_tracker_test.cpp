@@ -221,9 +221,12 @@ TEST(StereoTracker, CentreOfMassModelTracksAWobblingDartBetterThanTheFlight) {
     const RunResult rc = run(com, steps, n, [](int, int) { return false; });
     ASSERT_GT(rc.predictions, 10) << n << " cameras";
     const double ef = (rf.last.hit.xy - truth).norm(), ec = (rc.last.hit.xy - truth).norm();
-    std::printf("[com] %zu cameras: last hit error flight model %.2f mm, centre-of-mass model %.2f mm\n", n,
-                1e3 * ef, 1e3 * ec);
-    EXPECT_LT(ec, 0.005) << n << " cameras";
+    std::printf("[com] %zu cameras: last hit error flight model %.2f mm, centre-of-mass model %.2f mm (%.2f mm from "
+                "the centre of mass' crossing)\n",
+                n, 1e3 * ef, 1e3 * ec, 1e3 * true_hit_error(rc.last));
+    // The centre of mass is ballistic, so its crossing is found; the tip's swing at impact (here
+    // 55 mm x 6 degrees) is averaged out, and the rest of the error is that swing.
+    EXPECT_LT(true_hit_error(rc.last), 0.003) << n << " cameras";
     EXPECT_LT(ec, 0.5 * ef) << n << " cameras";
     EXPECT_EQ(com.trajectories().trajectories_started(), 1u);
   }

@@ -117,6 +117,36 @@ void AxisReporter::observe(const Recording& recording, const TriggerRow& trigger
   }
 }
 
+TruthAxes::TruthAxes(double sigma_rad, std::uint64_t seed, double match_radius_px)
+    : sigma_rad_(sigma_rad), match_radius_px_(match_radius_px), state_(seed * 0x9E3779B97F4A7C15ull + 1) {}
+
+void TruthAxes::rewrite(const Recording& recording, const TriggerRow& trigger, std::size_t camera,
+                        std::vector<rt::Candidate>& candidates) {
+  if (models_.empty())
+    for (const RecordingCamera& c : recording.cameras) models_.emplace_back(c.calibration);
+  // Box-Muller on xorshift64*: the same noise on every platform.
+  auto uniform = [this]() {
+    state_ ^= state_ >> 12;
+    state_ ^= state_ << 25;
+    state_ ^= state_ >> 27;
+    return (static_cast<double>((state_ * 0x2545F4914F6CDD1Dull) >> 11) + 0.5) * 0x1.0p-53;
+  };
+  for (const TruthRow& r : recording.truth) {
+    if (r.seq != trigger.seq) continue;
+    const auto at = models_[camera].project(r.tail);
+    const Eigen::Vector3d axis = (r.tip - r.tail).normalized();
+    const auto a = models_[camera].project(r.tail + 1e-4 * axis), b = models_[camera].project(r.tail - 1e-4 * axis);
+    if (!at || !a || !b) continue;
+    const Eigen::Vector2d d = *a - *b;
+    for (rt::Candidate& k : candidates) {
+      if ((Eigen::Vector2d(k.x, k.y) - *at).norm() >= match_radius_px_) continue;
+      const double noise = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * std::numbers::pi * uniform());
+      k.axis_angle = std::atan2(d.y(), d.x()) + sigma_rad_ * noise;
+      k.axis_sigma = sigma_rad_;
+    }
+  }
+}
+
 std::string format_axis_report(const AxisReport& report) {
   std::vector<double> wobble, two, prior, two_nees, prior_nees, image, image_sigma;
   std::size_t undetermined = 0;

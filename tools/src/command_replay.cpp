@@ -36,15 +36,29 @@ int run_replay(Args args) {
   parser.option("floor-max", &config.stereo.tracker.floor_max_m, "per-camera model: largest learnt floor, m");
   parser.option("tip-wobble-ratio", &config.stereo.tracker.tip_wobble_ratio,
                 "per-camera model: the tip's swing per unit of the flight's (adds to the hit covariance)");
+  double axis_prior = config.stereo.tracker.axis_prior_rad;
+  double image_axis_sigma_min = config.stereo.tracker.image_axis_sigma_min_rad;
+  parser.option("axis-prior", &axis_prior,
+                "per-camera-com model: the axis' starting sigma about the flight direction, rad");
+  parser.option("image-axis-sigma-min", &image_axis_sigma_min,
+                "per-camera-com model: smallest sigma of a detection's image axis, rad");
+  parser.option("wobble-adapt-gain", &config.stereo.tracker.wobble_adapt_gain,
+                "per-camera-com model: gain of the learnt wobble per step");
   std::string axes;
   double axis_prior_deg = 15.0;
   parser.option("axes", &axes,
                 "also measure the dart's 3D axis from cameras 0 and 1 against the recording's truth: CSV file to "
                 "write, summary printed (docs/estimator.md, section 10)");
-  parser.option("axis-prior", &axis_prior_deg, "with --axes: the flight-direction prior's sigma, degrees");
+  parser.option("axes-prior-deg", &axis_prior_deg, "with --axes: the flight-direction prior's sigma, degrees");
+  double truth_axes = 0.0;
+  parser.option("truth-axes", &truth_axes,
+                "diagnostic: replace each detection's image axis by the true one plus noise of this sigma, rad "
+                "(0: off; an ideal orientation sensor, docs/estimator.md section 10)");
   add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
   if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;
+  config.stereo.tracker.axis_prior_rad = axis_prior;
+  config.stereo.tracker.image_axis_sigma_min_rad = image_axis_sigma_min;
   if (const auto parsed = rt::parse_measurement_model(model)) {
     config.stereo.model = *parsed;
   } else {
@@ -63,7 +77,13 @@ int run_replay(Args args) {
     hook = [&axis_reporter](const Recording& rec, const TriggerRow& trigger,
                             std::span<const rt::CameraDetections> cams) { axis_reporter.observe(rec, trigger, cams); };
   }
-  auto result = replay_recording(dir, config, std::ref(progress), hook);
+  TruthAxes truth(truth_axes);
+  ReplayCandidateHook rewrite;
+  if (truth_axes > 0.0) {
+    rewrite = [&truth](const Recording& rec, const TriggerRow& trigger, std::size_t camera,
+                       std::vector<rt::Candidate>& candidates) { truth.rewrite(rec, trigger, camera, candidates); };
+  }
+  auto result = replay_recording(dir, config, std::ref(progress), hook, rewrite);
   if (!result) {
     std::fprintf(stderr, "dartcatch replay: %s\n", result.error().message.c_str());
     return 1;

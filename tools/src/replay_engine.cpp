@@ -10,7 +10,8 @@
 namespace dartcatch::tools {
 
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
-                                      const ReplayProgress& progress, const ReplayTriggerHook& hook) {
+                                      const ReplayProgress& progress, const ReplayTriggerHook& hook,
+                                      const ReplayCandidateHook& rewrite) {
   auto recording = read_recording(dir);
   if (!recording) return std::unexpected(recording.error());
   const Recording& rec = *recording;
@@ -47,6 +48,7 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
   }
 
   std::vector<rt::CameraDetections> per_camera(rec.cameras.size());
+  std::vector<std::vector<rt::Candidate>> rewritten(rec.cameras.size());
   std::size_t done = 0;
   for (const TriggerRow& trigger : rec.triggers) {
     ++counts.triggers;
@@ -73,6 +75,11 @@ Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const Pi
       const auto found = detectors[c].detect(image->view());
       counts.detections += found.size();
       per_camera[c] = {found, row.t_ns + rec.exposure_ns / 2, true};
+      if (rewrite) {
+        rewritten[c].assign(found.begin(), found.end());
+        rewrite(rec, trigger, c, rewritten[c]);
+        per_camera[c].candidates = rewritten[c];
+      }
     }
     if (hook) hook(rec, trigger, per_camera);
     for (const rt::TrackPrediction& p : tracker.process(trigger.t_ns, per_camera)) {

@@ -604,6 +604,14 @@ void build_specs() {
   real("tracker.floor_min_m", FIELD(pipeline.stereo.tracker.floor_min_m), closed(0.0, 1.0));
   real("tracker.floor_max_m", FIELD(pipeline.stereo.tracker.floor_max_m), closed(0.0, 1.0));
   real("tracker.tip_wobble_ratio", FIELD(pipeline.stereo.tracker.tip_wobble_ratio), closed(0.0, 10.0));
+  real("tracker.com_to_flight_m", FIELD(pipeline.stereo.tracker.com_to_flight_m), closed(0.0, 1.0));
+  real("tracker.com_to_tip_m", FIELD(pipeline.stereo.tracker.com_to_tip_m), closed(0.0, 1.0));
+  real("tracker.axis_prior_rad", FIELD(pipeline.stereo.tracker.axis_prior_rad), positive(3.2));
+  real("tracker.axis_prior_min_rad", FIELD(pipeline.stereo.tracker.axis_prior_min_rad), positive(3.2));
+  real("tracker.axis_prior_max_rad", FIELD(pipeline.stereo.tracker.axis_prior_max_rad), positive(3.2));
+  real("tracker.wobble_adapt_gain", FIELD(pipeline.stereo.tracker.wobble_adapt_gain), closed(0.0, 1.0));
+  real("tracker.image_axis_sigma_min_rad", FIELD(pipeline.stereo.tracker.image_axis_sigma_min_rad),
+       closed(0.0, 10.0));
 
   thread("capture", FIELD(pipeline.capture));
 

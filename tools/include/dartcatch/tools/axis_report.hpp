@@ -49,6 +49,23 @@ class AxisReporter {
   AxisReport report_;
 };
 
+// A diagnostic stand-in for an ideal orientation sensor: every candidate within match_radius_px
+// of a true flight centre's image gets the true axis' image angle plus Gaussian noise of
+// `sigma_rad` (deterministic by seed), stated as its axis_sigma. What the centre-of-mass model
+// would give if the image axis were measured that well (docs/estimator.md, section 10).
+class TruthAxes {
+ public:
+  explicit TruthAxes(double sigma_rad, std::uint64_t seed = 1, double match_radius_px = 12.0);
+  void rewrite(const Recording& recording, const TriggerRow& trigger, std::size_t camera,
+               std::vector<rt::Candidate>& candidates);
+
+ private:
+  double sigma_rad_;
+  double match_radius_px_;
+  std::uint64_t state_;
+  std::vector<CameraModel> models_;
+};
+
 // Median / p90 of each error and the mean NEES, as lines for the console.
 std::string format_axis_report(const AxisReport& report);
 // One row per sample.

@@ -42,7 +42,13 @@ using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
 using ReplayTriggerHook =
     std::function<void(const Recording& recording, const TriggerRow& trigger, std::span<const rt::CameraDetections>)>;
 
+// May rewrite one camera's candidates before anyone sees them (a diagnostic: e.g. the true
+// axis instead of the detected one, tools/axis_report.hpp).
+using ReplayCandidateHook = std::function<void(const Recording& recording, const TriggerRow& trigger,
+                                               std::size_t camera, std::vector<rt::Candidate>& candidates)>;
+
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
-                                      const ReplayProgress& progress = {}, const ReplayTriggerHook& hook = {});
+                                      const ReplayProgress& progress = {}, const ReplayTriggerHook& hook = {},
+                                      const ReplayCandidateHook& rewrite = {});
 
 }  // namespace dartcatch::tools

@@ -73,10 +73,14 @@ struct TrackerConfig {
   bool track_centre_of_mass = false;
   double com_to_flight_m = 0.085;
   double com_to_tip_m = 0.055;
-  double axis_prior_rad = 0.2;
+  double axis_prior_rad = 0.1;
   double axis_prior_min_rad = 0.02;
   double axis_prior_max_rad = 0.6;
-  double wobble_adapt_gain = 0.2;
+  double wobble_adapt_gain = 0.4;
+  // The image axis' sigma is at least this (rad): the detector's sigma is the sampling error of
+  // the blob's pixels, not how far the blob's principal axis is from the dart's (on the
+  // simulator's flights, seen nearly head-on, it is often perpendicular to it: section 10).
+  double image_axis_sigma_min_rad = 0.0;
 };
 
 inline constexpr std::size_t kMaxTrajectories = 16;
