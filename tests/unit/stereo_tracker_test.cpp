@@ -226,7 +226,7 @@ TEST(StereoTracker, CentreOfMassModelTracksAWobblingDartBetterThanTheFlight) {
                 n, 1e3 * ef, 1e3 * ec, 1e3 * true_hit_error(rc.last));
     // The centre of mass is ballistic, so its crossing is found; the tip's swing at impact (here
     // 55 mm x 6 degrees) is averaged out, and the rest of the error is that swing.
-    EXPECT_LT(true_hit_error(rc.last), 0.003) << n << " cameras";
+    EXPECT_LT(true_hit_error(rc.last), 0.001) << n << " cameras";
     EXPECT_LT(ec, 0.5 * ef) << n << " cameras";
     EXPECT_EQ(com.trajectories().trajectories_started(), 1u);
   }
