@@ -19,7 +19,9 @@ int run_replay(Args args) {
                                        "t_ns,track,x,y,cov_xx,cov_xy,cov_yy,t_impact_ns,n_meas per hit prediction.");
   parser.positional("DIR", &dir, "recording folder");
   parser.option("predictions", &predictions, "CSV file to write (required)");
-  parser.option("model", &model, "measurement model: viewline-midpoint (Approach 1) or per-camera (Approach 2)");
+  parser.option("model", &model,
+                "measurement model: viewline-midpoint (Approach 1), per-camera (Approach 2) or per-camera-com "
+                "(Approach 2 tracking the centre of mass with the dart's axis)");
   parser.option("max-gap", &config.stereo.max_gap_m, "viewline gap above which a stereo pair is rejected, m");
   parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3 (viewline-midpoint model)");
   parser.option("measurement-floor", &config.stereo.tracker.measurement_floor_m,
@@ -36,11 +38,9 @@ int run_replay(Args args) {
   parser.option("floor-max", &config.stereo.tracker.floor_max_m, "per-camera model: largest learnt floor, m");
   parser.option("tip-wobble-ratio", &config.stereo.tracker.tip_wobble_ratio,
                 "per-camera model: the tip's swing per unit of the flight's (adds to the hit covariance)");
-  double axis_prior = config.stereo.tracker.axis_prior_rad;
-  double image_axis_sigma_min = config.stereo.tracker.image_axis_sigma_min_rad;
-  parser.option("axis-prior", &axis_prior,
+  parser.option("axis-prior", &config.stereo.tracker.axis_prior_rad,
                 "per-camera-com model: the axis' starting sigma about the flight direction, rad");
-  parser.option("image-axis-sigma-min", &image_axis_sigma_min,
+  parser.option("image-axis-sigma-min", &config.stereo.tracker.image_axis_sigma_min_rad,
                 "per-camera-com model: smallest sigma of a detection's image axis, rad");
   parser.option("wobble-adapt-gain", &config.stereo.tracker.wobble_adapt_gain,
                 "per-camera-com model: gain of the learnt wobble per step");
@@ -57,8 +57,6 @@ int run_replay(Args args) {
   add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
   if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;
-  config.stereo.tracker.axis_prior_rad = axis_prior;
-  config.stereo.tracker.image_axis_sigma_min_rad = image_axis_sigma_min;
   if (const auto parsed = rt::parse_measurement_model(model)) {
     config.stereo.model = *parsed;
   } else {

@@ -114,7 +114,7 @@ std::uint32_t TrajectoryManager::update_centre_of_mass(Trajectory& t, std::span<
 
   // 3. The updates, each camera at its own time. The axis' error is common to the step's views;
   //    sequential updates would count it as independent in each, so each view carries it
-  //    n_chosen times (conservative: exact for perfectly correlated errors).
+  //    n_chosen times (conservative; right where the axis error dominates the views' own noise).
   const double shared = static_cast<double>(n_chosen);
   std::uint32_t took = 0;
   for (std::size_t k = 0; k < n_chosen; ++k) {
