@@ -1,8 +1,10 @@
 // dartcatch replay: run the pipeline over a recording and write its hit predictions.
 #include <cstdio>
+#include <numbers>
 
 #include "cli_args.hpp"
 #include "detector_option.hpp"
+#include "dartcatch/tools/axis_report.hpp"
 #include "dartcatch/tools/commands.hpp"
 #include "dartcatch/tools/replay_engine.hpp"
 #include "progress.hpp"
@@ -17,7 +19,9 @@ int run_replay(Args args) {
                                        "t_ns,track,x,y,cov_xx,cov_xy,cov_yy,t_impact_ns,n_meas per hit prediction.");
   parser.positional("DIR", &dir, "recording folder");
   parser.option("predictions", &predictions, "CSV file to write (required)");
-  parser.option("model", &model, "measurement model: viewline-midpoint (Approach 1) or per-camera (Approach 2)");
+  parser.option("model", &model,
+                "measurement model: viewline-midpoint (Approach 1), per-camera (Approach 2) or per-camera-com "
+                "(Approach 2 tracking the centre of mass with the dart's axis)");
   parser.option("max-gap", &config.stereo.max_gap_m, "viewline gap above which a stereo pair is rejected, m");
   parser.option("accel-noise", &config.stereo.tracker.accel_noise_q, "filter process noise density q, m^2/s^3 (viewline-midpoint model)");
   parser.option("measurement-floor", &config.stereo.tracker.measurement_floor_m,
@@ -34,6 +38,22 @@ int run_replay(Args args) {
   parser.option("floor-max", &config.stereo.tracker.floor_max_m, "per-camera model: largest learnt floor, m");
   parser.option("tip-wobble-ratio", &config.stereo.tracker.tip_wobble_ratio,
                 "per-camera model: the tip's swing per unit of the flight's (adds to the hit covariance)");
+  parser.option("axis-prior", &config.stereo.tracker.axis_prior_rad,
+                "per-camera-com model: the axis' starting sigma about the flight direction, rad");
+  parser.option("image-axis-sigma-min", &config.stereo.tracker.image_axis_sigma_min_rad,
+                "per-camera-com model: smallest sigma of a detection's image axis, rad");
+  parser.option("wobble-adapt-gain", &config.stereo.tracker.wobble_adapt_gain,
+                "per-camera-com model: gain of the learnt wobble per step");
+  std::string axes;
+  double axis_prior_deg = 15.0;
+  parser.option("axes", &axes,
+                "also measure the dart's 3D axis from cameras 0 and 1 against the recording's truth: CSV file to "
+                "write, summary printed (docs/estimator.md, section 10)");
+  parser.option("axes-prior-deg", &axis_prior_deg, "with --axes: the flight-direction prior's sigma, degrees");
+  double truth_axes = 0.0;
+  parser.option("truth-axes", &truth_axes,
+                "diagnostic: replace each detection's image axis by the true one plus noise of this sigma, rad "
+                "(0: off; an ideal orientation sensor, docs/estimator.md section 10)");
   add_detector_option(parser, &detector);
   if (const int code = parse_or_exit_code(parser, args); code >= 0) return code;
   if (!apply_detector_option(detector, "dartcatch replay", config)) return 2;
@@ -49,7 +69,19 @@ int run_replay(Args args) {
     return 2;
   }
   Progress progress("replay: triggers");
-  auto result = replay_recording(dir, config, std::ref(progress));
+  AxisReporter axis_reporter(axis_prior_deg * std::numbers::pi / 180.0);
+  ReplayTriggerHook hook;
+  if (!axes.empty()) {
+    hook = [&axis_reporter](const Recording& rec, const TriggerRow& trigger,
+                            std::span<const rt::CameraDetections> cams) { axis_reporter.observe(rec, trigger, cams); };
+  }
+  TruthAxes truth(truth_axes);
+  ReplayCandidateHook rewrite;
+  if (truth_axes > 0.0) {
+    rewrite = [&truth](const Recording& rec, const TriggerRow& trigger, std::size_t camera,
+                       std::vector<rt::Candidate>& candidates) { truth.rewrite(rec, trigger, camera, candidates); };
+  }
+  auto result = replay_recording(dir, config, std::ref(progress), hook, rewrite);
   if (!result) {
     std::fprintf(stderr, "dartcatch replay: %s\n", result.error().message.c_str());
     return 1;
@@ -59,6 +91,13 @@ int run_replay(Args args) {
     return 1;
   }
   std::fputs(format_replay_counts(*result).c_str(), stdout);
+  if (!axes.empty()) {
+    if (auto w = write_axis_samples(axes, axis_reporter.report()); !w) {
+      std::fprintf(stderr, "dartcatch replay: %s\n", w.error().message.c_str());
+      return 1;
+    }
+    std::fputs(format_axis_report(axis_reporter.report()).c_str(), stdout);
+  }
   return 0;
 }
 

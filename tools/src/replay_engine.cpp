@@ -13,18 +13,20 @@
 namespace dartcatch::tools {
 
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
-                                      const ReplayProgress& progress) {
+                                      const ReplayProgress& progress, const ReplayTriggerHook& hook,
+                                      const ReplayCandidateHook& rewrite) {
   auto recording = read_recording(dir);
   if (!recording) return std::unexpected(recording.error());
   if (recording->cameras.size() < 2) return fail((dir / "recording.yaml").string() + ": replay needs at least two cameras");
   const Recording& rec = *recording;
   return replay_frames(
       rec, [&](std::size_t camera, const FrameRow& row) { return load_frame(dir, rec.cameras[camera], row); }, config,
-      progress);
+      progress, hook, rewrite);
 }
 
 Result<ReplayResult> replay_frames(const Recording& rec, const FrameLoader& load, const PipelineConfig& config,
-                                   const ReplayProgress& progress) {
+                                   const ReplayProgress& progress, const ReplayTriggerHook& hook,
+                                   const ReplayCandidateHook& rewrite) {
   if (rec.cameras.size() < 2) return fail("replay needs at least two cameras, the recording has " + std::to_string(rec.cameras.size()));
 
   std::vector<CameraModel> models;
@@ -58,6 +60,7 @@ Result<ReplayResult> replay_frames(const Recording& rec, const FrameLoader& load
   }
 
   std::vector<rt::CameraDetections> per_camera(rec.cameras.size());
+  std::vector<std::vector<rt::Candidate>> rewritten(rec.cameras.size());
   std::size_t done = 0;
   for (const TriggerRow& trigger : rec.triggers) {
     ++counts.triggers;
@@ -87,7 +90,13 @@ Result<ReplayResult> replay_frames(const Recording& rec, const FrameLoader& load
       const auto found = all.first(std::min<std::size_t>(all.size(), rt::kMaxCandidatesPerFrame));
       counts.detections += found.size();
       per_camera[c] = {found, row.t_ns + rec.exposure_ns / 2, true};
+      if (rewrite) {
+        rewritten[c].assign(found.begin(), found.end());
+        rewrite(rec, trigger, c, rewritten[c]);
+        per_camera[c].candidates = rewritten[c];
+      }
     }
+    if (hook) hook(rec, trigger, per_camera);
     const auto predictions = tracker.process(trigger.t_ns, per_camera);
     for (const rt::TrackPrediction& p : predictions) {
       result.predictions.push_back({trigger.t_ns, p.track_id, p.hit.xy.x(), p.hit.xy.y(), p.hit.covariance(0, 0),

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,15 +41,26 @@ struct ReplayResult {
 std::string format_replay_counts(const ReplayResult& result);
 
 using ReplayProgress = std::function<void(std::size_t done, std::size_t total)>;
+// Sees every trigger's detections (before the tracker), e.g. to measure the detector against the
+// recording's truth (tools/axis_report.hpp).
+using ReplayTriggerHook =
+    std::function<void(const Recording& recording, const TriggerRow& trigger, std::span<const rt::CameraDetections>)>;
+
+// May rewrite one camera's candidates before anyone sees them (a diagnostic: e.g. the true
+// axis instead of the detected one, tools/axis_report.hpp).
+using ReplayCandidateHook = std::function<void(const Recording& recording, const TriggerRow& trigger,
+                                               std::size_t camera, std::vector<rt::Candidate>& candidates)>;
 
 Result<ReplayResult> replay_recording(const std::filesystem::path& dir, const PipelineConfig& config,
-                                      const ReplayProgress& progress = {});
+                                      const ReplayProgress& progress = {}, const ReplayTriggerHook& hook = {},
+                                      const ReplayCandidateHook& rewrite = {});
 
 // The same over a recording's metadata whose frames come from `load` (a frame row that is not
 // missing or incomplete, of camera `camera`): replay_recording loads them from the files; the
 // offline replay of a live run renders them (tools/live_replay.hpp).
 using FrameLoader = std::function<Result<BayerImage>(std::size_t camera, const FrameRow& row)>;
 Result<ReplayResult> replay_frames(const Recording& recording, const FrameLoader& load, const PipelineConfig& config,
-                                   const ReplayProgress& progress = {});
+                                   const ReplayProgress& progress = {}, const ReplayTriggerHook& hook = {},
+                                   const ReplayCandidateHook& rewrite = {});
 
 }  // namespace dartcatch::tools
