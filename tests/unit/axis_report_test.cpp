@@ -10,33 +10,18 @@
 #include <vector>
 
 #include "dartcatch/tools/axis_report.hpp"
+#include "test_rig.hpp"
 
 namespace dartcatch::tools {
 namespace {
-
-CameraCalibration camera_at(const Eigen::Vector3d& centre, const Eigen::Vector3d& target) {
-  CameraCalibration c;
-  c.image_width = 656;
-  c.image_height = 490;
-  c.camera_matrix << 700.0, 0.0, 330.0, 0.0, 702.0, 243.0, 0.0, 0.0, 1.0;
-  c.distortion = {-0.2, 0.1, 0.001, -0.0005, 0.0};
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d down(0.0, -1.0, 0.0);
-  const Eigen::Vector3d y = (down - down.dot(z) * z).normalized();
-  c.rotation.row(0) = y.cross(z).transpose();
-  c.rotation.row(1) = y.transpose();
-  c.rotation.row(2) = z.transpose();
-  c.translation = -c.rotation * centre;
-  return c;
-}
 
 // A dart flying straight (no gravity, so the flight direction is constant) with its axis tilted
 // 20 degrees off it: the truth of triggers 1..5.
 Recording make_recording() {
   Recording rec;
-  const Eigen::Vector3d look(0.0, 0.12, 1.45);
-  rec.cameras.push_back({"cam0", camera_at({0.45, 0.0, 0.02}, look), {}});
-  rec.cameras.push_back({"cam1", camera_at({-0.45, 0.01, 0.02}, look), {}});
+  for (int c = 0; c < 2; ++c) {
+    rec.cameras.push_back({"cam" + std::to_string(c), test::looking_at(test::cell_lens(), test::rig_centre(c), test::rig_target()), {}});
+  }
   const Eigen::Vector3d velocity(0.0, 0.5, -6.0);
   const Eigen::Vector3d axis =
       Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitX()) * velocity.normalized();

@@ -14,34 +14,14 @@
 #include <vector>
 
 #include "dartcatch/rt/estimator/dart_axis.hpp"
+#include "test_rig.hpp"
 
 namespace dartcatch::rt {
 namespace {
 
+std::vector<CameraModel> rig() { return test::three_camera_rig(true); }
+
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-CameraModel camera_at(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double k1) {
-  CameraCalibration c;
-  c.image_width = 656;
-  c.image_height = 490;
-  c.camera_matrix << 700.0, 0.0, 330.0, 0.0, 702.0, 243.0, 0.0, 0.0, 1.0;
-  c.distortion = {k1, 0.1, 0.001, -0.0005, 0.0};
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d down(0.0, -1.0, 0.0);
-  const Eigen::Vector3d y = (down - down.dot(z) * z).normalized();
-  const Eigen::Vector3d x = y.cross(z);
-  c.rotation.row(0) = x.transpose();
-  c.rotation.row(1) = y.transpose();
-  c.rotation.row(2) = z.transpose();
-  c.translation = -c.rotation * centre;
-  return CameraModel(c);
-}
-
-std::vector<CameraModel> rig() {
-  const Eigen::Vector3d look(0.0, 0.12, 1.45);
-  return {camera_at({0.45, 0.0, 0.02}, look, -0.2), camera_at({-0.45, 0.01, 0.02}, look, -0.19),
-          camera_at({0.0, 0.45, 0.02}, look, -0.21)};
-}
 
 // The image of the axis through `point`: the pixel and the tangent's angle there.
 struct ImageAxis {

@@ -12,24 +12,19 @@
 #include "dartcatch/rt/pipeline/live_pipeline.hpp"
 #include "dartcatch/shm/observer.hpp"
 #include "shm_test_names.hpp"
+#include "test_rig.hpp"
 
 namespace dartcatch {
 namespace {
 
+// A small lens: the pipeline is only built, never fed frames.
 CameraModel camera_at(const Eigen::Vector3d& centre, const Eigen::Vector3d& target) {
-  CameraCalibration c;
-  c.image_width = 64;
-  c.image_height = 48;
-  c.camera_matrix << 70.0, 0.0, 32.0, 0.0, 70.0, 24.0, 0.0, 0.0, 1.0;
-  c.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d down(0.0, -1.0, 0.0);
-  const Eigen::Vector3d y = (down - down.dot(z) * z).normalized();
-  c.rotation.row(0) = y.cross(z).transpose();
-  c.rotation.row(1) = y.transpose();
-  c.rotation.row(2) = z.transpose();
-  c.translation = -c.rotation * centre;
-  return CameraModel(c);
+  CameraCalibration lens;
+  lens.image_width = 64;
+  lens.image_height = 48;
+  lens.camera_matrix << 70.0, 0.0, 32.0, 0.0, 70.0, 24.0, 0.0, 0.0, 1.0;
+  lens.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
+  return CameraModel(test::looking_at(lens, centre, target));
 }
 
 // Never started: the pipeline is only built and destroyed.

@@ -12,33 +12,14 @@
 #include <Eigen/Geometry>
 
 #include "dartcatch/rt/stereo_tracker.hpp"
+#include "test_rig.hpp"
 
 namespace dartcatch::rt {
 namespace {
 
+std::vector<CameraModel> rig() { return test::three_camera_rig(false); }
+
 constexpr std::int64_t kStepNs = 20'000'000;
-
-CameraModel camera_at(const Eigen::Vector3d& centre, const Eigen::Vector3d& target) {
-  CameraCalibration c;
-  c.image_width = 656;
-  c.image_height = 490;
-  c.camera_matrix << 700.0, 0.0, 330.0, 0.0, 702.0, 243.0, 0.0, 0.0, 1.0;
-  c.distortion = {-0.2, 0.1, 0.001, -0.0005, 0.0};
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d down(0.0, -1.0, 0.0);
-  const Eigen::Vector3d y = (down - down.dot(z) * z).normalized();
-  c.rotation.row(0) = y.cross(z).transpose();
-  c.rotation.row(1) = y.transpose();
-  c.rotation.row(2) = z.transpose();
-  c.translation = -c.rotation * centre;
-  return CameraModel(c);
-}
-
-std::vector<CameraModel> rig() {
-  const Eigen::Vector3d look(0.0, 0.12, 1.45);
-  return {camera_at({0.45, 0.0, 0.02}, look), camera_at({-0.45, 0.01, 0.02}, look),
-          camera_at({0.0, 0.45, 0.02}, look)};
-}
 
 Eigen::Vector3d dart_at(double s) {
   return Eigen::Vector3d(0.05 - 0.1 * s, 0.15 + 1.4 * s - 0.5 * kGravity * s * s, 2.4 - 6.0 * s);
