@@ -14,6 +14,7 @@
 #include "allocation_counter.hpp"
 #include "dartcatch/drivers/can/can_sink.hpp"
 #include "dartcatch/drivers/can/socketcan.hpp"
+#include "transmit_recorder.hpp"
 
 namespace {
 
@@ -328,28 +329,11 @@ TEST(CanSink, OfferDoesNotAllocate) {
 // What the pipeline's TransmitListener gets: every matched stamp of a setpoint frame, on the
 // service thread, with the setpoint's trigger sequence, trigger time and hand-over time; and
 // the counts. Detached, it is called no more.
-class RecordingListener final : public dartcatch::setpoint::TransmitListener {
- public:
-  void on_transmitted(const dartcatch::setpoint::TransmitStamp& stamp) noexcept override {
-    std::lock_guard lock(mutex);
-    stamps.push_back(stamp);
-  }
-  void on_counts(const dartcatch::setpoint::TransmitCounts& c) noexcept override {
-    std::lock_guard lock(mutex);
-    counts = c;
-    ++count_calls;
-  }
-  std::mutex mutex;
-  std::vector<dartcatch::setpoint::TransmitStamp> stamps;
-  dartcatch::setpoint::TransmitCounts counts;
-  int count_calls = 0;
-};
-
 TEST(CanSink, ReportsEachMatchedTransmitStampWithItsTriggerSequence) {
   Bus bus;
   bus.stamp_sends = true;
   CanSink sink(fast_config(), opener_for(bus));
-  RecordingListener listener;
+  dartcatch::test::TransmitRecorder listener;
   EXPECT_TRUE(sink.set_transmit_listener(&listener));
   ASSERT_TRUE(sink.start().has_value());
   std::vector<Setpoint> offered;
@@ -394,7 +378,7 @@ TEST(CanSink, DetachedListenerIsNotCalled) {
   Bus bus;
   bus.stamp_sends = true;
   CanSink sink(fast_config(), opener_for(bus));
-  RecordingListener listener;
+  dartcatch::test::TransmitRecorder listener;
   sink.set_transmit_listener(&listener);
   sink.set_transmit_listener(nullptr);
   ASSERT_TRUE(sink.start().has_value());

@@ -29,6 +29,7 @@
 #include "dbc_reader.hpp"
 #include "json_value.hpp"
 #include "source_tree.hpp"
+#include "transmit_recorder.hpp"
 
 namespace {
 
@@ -181,27 +182,12 @@ TEST(VmCan, SetpointsSentByTheDriverAreReceivedAndDecodedWithTxStamps) {
 // them into shared memory for `dartcatch latency`) on the service thread: one per stamped
 // setpoint frame, with the setpoint's trigger sequence, trigger and hand-over times, in trigger
 // order; the counts say sent = stamped.
-class StampRecorder final : public dartcatch::setpoint::TransmitListener {
- public:
-  void on_transmitted(const dartcatch::setpoint::TransmitStamp& s) noexcept override {
-    std::lock_guard lock(mutex);
-    stamps.push_back(s);
-  }
-  void on_counts(const dartcatch::setpoint::TransmitCounts& c) noexcept override {
-    std::lock_guard lock(mutex);
-    counts = c;
-  }
-  std::mutex mutex;
-  std::vector<dartcatch::setpoint::TransmitStamp> stamps;
-  dartcatch::setpoint::TransmitCounts counts;
-};
-
 TEST(VmCan, KernelTransmitStampsReachTheListenerWithTheirTriggerSequence) {
   make_vcan("dcv11");
   auto rx = listener("dcv11", {kIds.setpoint});
   ASSERT_TRUE(rx);
   CanSink sink(sink_config("dcv11"));
-  StampRecorder recorder;
+  dartcatch::test::TransmitRecorder recorder;
   ASSERT_TRUE(sink.set_transmit_listener(&recorder));
   auto started = sink.start();
   ASSERT_TRUE(started.has_value());
