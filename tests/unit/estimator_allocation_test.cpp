@@ -16,6 +16,23 @@ namespace {
 
 constexpr std::int64_t kStepNs = 20'000'000;
 
+// A camera looking down +z from (x, 0, 0): two of them make a parallel stereo pair.
+CameraModel parallel_camera(double x) {
+  CameraCalibration c;
+  c.image_width = 656;
+  c.image_height = 490;
+  c.camera_matrix << 700.0, 0.0, 328.0, 0.0, 700.0, 245.0, 0.0, 0.0, 1.0;
+  c.distortion = {-0.2, 0.0, 0.0, 0.0, 0.0};
+  c.translation = Eigen::Vector3d(x, 0.0, 0.0);
+  return CameraModel(c);
+}
+
+// Point p of step k (time t): p < 3 one of three darts, the rest static clutter.
+Eigen::Vector3d dart_or_clutter(int p, int k, double t) {
+  return p < 3 ? Eigen::Vector3d(-0.3 + 0.3 * p - 0.2 * t, 0.1 + 1.2 * t - 0.5 * kGravity * t * t, 2.5 - 6.0 * t)
+               : Eigen::Vector3d(-0.5 + 0.05 * p, 0.3 + 0.01 * k, 1.5);
+}
+
 TEST(EstimatorAllocation, CountingWorks) {
   const long before = test::allocation_count();
   auto* v = new std::vector<int>(100);
@@ -57,15 +74,8 @@ TEST(EstimatorAllocation, ProcessAllocatesNothing) {
 
 // The per-camera model's step: views of two cameras, seeds, clutter, more than the caps.
 TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
-  CameraCalibration c;
-  c.image_width = 656;
-  c.image_height = 490;
-  c.camera_matrix << 700.0, 0.0, 328.0, 0.0, 700.0, 245.0, 0.0, 0.0, 1.0;
-  c.distortion = {-0.2, 0.0, 0.0, 0.0, 0.0};
-  c.translation = Eigen::Vector3d(0.45, 0.0, 0.0);
-  const CameraModel a(c);
-  c.translation = Eigen::Vector3d(-0.45, 0.0, 0.0);
-  const CameraModel b(c);
+  const CameraModel a = parallel_camera(0.45);
+  const CameraModel b = parallel_camera(-0.45);
   const CameraModel* cams[2] = {&a, &b};
   std::vector<std::vector<ViewMeasurement>> views;
   std::vector<std::vector<SeedPoint>> seeds;
@@ -77,9 +87,7 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
     const int clutter = k % 5 == 0 ? 20 : 2;
     for (int cam = 0; cam < 2; ++cam) {
       for (int p = 0; p < 3 + clutter; ++p) {
-        const Eigen::Vector3d x = p < 3 ? Eigen::Vector3d(-0.3 + 0.3 * p - 0.2 * t, 0.1 + 1.2 * t - 0.5 * kGravity * t * t,
-                                                          2.5 - 6.0 * t)
-                                        : Eigen::Vector3d(-0.5 + 0.05 * p, 0.3 + 0.01 * k, 1.5);
+        const Eigen::Vector3d x = dart_or_clutter(p, k, t);
         const auto pixel = cams[cam]->project(x);
         auto m = make_view_measurement(*cams[cam], cam, *pixel, Eigen::Matrix2d::Identity(), t_ns + cam * 20'000);
         // An image axis along the flight for the centre-of-mass model (every other view).
@@ -92,9 +100,7 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
     }
     const int per_camera = static_cast<int>(vs.size()) / 2;
     for (int p = 0; p < per_camera; ++p) {
-      const Eigen::Vector3d x = p < 3 ? Eigen::Vector3d(-0.3 + 0.3 * p - 0.2 * t, 0.1 + 1.2 * t - 0.5 * kGravity * t * t,
-                                                        2.5 - 6.0 * t)
-                                      : Eigen::Vector3d(-0.5 + 0.05 * p, 0.3 + 0.01 * k, 1.5);
+      const Eigen::Vector3d x = dart_or_clutter(p, k, t);
       ss.push_back({{x, 1e-5 * Eigen::Matrix3d::Identity(), t_ns + 10'000}, p, per_camera + p});
     }
     views.push_back(vs);
@@ -119,15 +125,8 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
 }
 
 TEST(EstimatorAllocation, TriangulateAllocatesNothing) {
-  CameraCalibration c;
-  c.image_width = 656;
-  c.image_height = 490;
-  c.camera_matrix << 700.0, 0.0, 328.0, 0.0, 700.0, 245.0, 0.0, 0.0, 1.0;
-  c.distortion = {-0.2, 0.0, 0.0, 0.0, 0.0};
-  c.translation = Eigen::Vector3d(0.45, 0.0, 0.0);
-  const CameraModel a(c);
-  c.translation = Eigen::Vector3d(-0.45, 0.0, 0.0);
-  const CameraModel b(c);
+  const CameraModel a = parallel_camera(0.45);
+  const CameraModel b = parallel_camera(-0.45);
   const long before = test::allocation_count();
   const auto t = triangulate(a, {400.0, 250.0}, Eigen::Matrix2d::Identity(), b, {250.0, 250.0},
                              Eigen::Matrix2d::Identity());
