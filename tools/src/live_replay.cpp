@@ -3,6 +3,7 @@
 #include "dartcatch/tools/live_replay.hpp"
 
 #include <map>
+#include <optional>
 #include <utility>
 
 #include "dartcatch/drivers/sim/renderer.hpp"
@@ -47,6 +48,13 @@ Result<Recording> recording_of_live_run(const RunConfig& config, const LiveRunRe
   for (std::size_t c = 0; c < scene.rig.size(); ++c) rec.cameras.push_back({"sim" + std::to_string(c), scene.rig[c], {}});
   const std::size_t cameras = rec.cameras.size();
   std::vector<bool> seen(cameras, false);  // cameras of the current trigger
+  // The trigger just completed must have an entry for every camera.
+  auto camera_without_entry = [&]() -> std::optional<std::string> {
+    for (std::size_t c = 0; c < cameras && !rec.triggers.empty(); ++c) {
+      if (!seen[c]) return "frame log: trigger " + std::to_string(rec.triggers.back().seq) + " has no entry for camera " + std::to_string(c);
+    }
+    return std::nullopt;
+  };
   bool exposure_known = false;
   for (const rt::FrameLogEntry& e : record.frames) {
     if (e.use == rt::FrameUse::late) continue;
@@ -55,9 +63,7 @@ Result<Recording> recording_of_live_run(const RunConfig& config, const LiveRunRe
       if (!rec.triggers.empty() && e.trigger_sequence <= rec.triggers.back().seq) {
         return fail(where(e) + ": out of order (after trigger " + std::to_string(rec.triggers.back().seq) + ")");
       }
-      for (std::size_t c = 0; c < cameras && !rec.triggers.empty(); ++c) {
-        if (!seen[c]) return fail("frame log: trigger " + std::to_string(rec.triggers.back().seq) + " has no entry for camera " + std::to_string(c));
-      }
+      if (auto gap = camera_without_entry()) return fail(*gap);
       rec.triggers.push_back({e.trigger_sequence, e.trigger_ns});
       seen.assign(cameras, false);
     }
@@ -84,9 +90,7 @@ Result<Recording> recording_of_live_run(const RunConfig& config, const LiveRunRe
     }
     rec.cameras[c].frames.push_back(row);
   }
-  for (std::size_t c = 0; c < cameras && !rec.triggers.empty(); ++c) {
-    if (!seen[c]) return fail("frame log: trigger " + std::to_string(rec.triggers.back().seq) + " has no entry for camera " + std::to_string(c));
-  }
+  if (auto gap = camera_without_entry()) return fail(*gap);
   return rec;
 }
 
