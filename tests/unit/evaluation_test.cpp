@@ -61,6 +61,32 @@ TEST(Evaluation, DuplicateTracksOfOneThrowAreFalseTracks) {
   EXPECT_EQ(ev.duplicate_track_ids, std::vector<int>{2});
 }
 
+TEST(Evaluation, ABrokenThrowIsScoredByWhatTheRobotWasSentLast) {
+  // Track 1 follows the throw until 900 ms and breaks; track 2 restarts at 880 ms and carries on
+  // to 980 ms. The robot is sent, per step, the estimate with the most measurements: track 1's
+  // while it lives (more measurements at 880 and 900 ms), then track 2's.
+  const std::vector<ImpactRow> impacts = {{0, 1000 * kMs, 0.0, 0.0}};
+  std::vector<PredictionRow> p;
+  for (int i = 0; i < 6; ++i) p.push_back(estimate(1, (800 + 20 * i) * kMs, 0.05, 0.0, 1000 * kMs, 2 + i));
+  p.push_back(estimate(2, 880 * kMs, 0.09, 0.0, 1000 * kMs, 2));
+  p.push_back(estimate(2, 900 * kMs, 0.09, 0.0, 1000 * kMs, 3));
+  p.push_back(estimate(2, 920 * kMs, 0.03, 0.0, 1000 * kMs, 4));
+  p.push_back(estimate(2, 980 * kMs, 0.01, 0.0, 1000 * kMs, 5));
+  const Evaluation ev = evaluate(impacts, p);
+  const ThrowEvaluation& t = ev.throws[0];
+  EXPECT_EQ(t.track, 1);  // the throw's main track: the most estimates
+  EXPECT_EQ(ev.duplicate_track_ids, std::vector<int>{2});
+  ASSERT_EQ(t.estimates.size(), 8u);  // 800..900 from track 1, then 920 and 980 from track 2
+  EXPECT_EQ(t.estimates[4].track, 1);
+  EXPECT_EQ(t.estimates[5].track, 1);
+  EXPECT_EQ(t.estimates[6].track, 2);
+  EXPECT_NEAR(*t.last_error_m, 0.01, 1e-12);
+  EXPECT_NEAR(*t.last_lead_ms, 20.0, 1e-9);
+  EXPECT_EQ(t.measurements, 5);
+  EXPECT_NEAR(*t.error_100ms_m, 0.05, 1e-12);  // track 1's estimate at 900 ms
+  EXPECT_NEAR(*t.first_lead_ms, 200.0, 1e-9);
+}
+
 TEST(Evaluation, TrackWhosePredictedImpactIsFarFromTruthIsNotMatched) {
   const std::vector<ImpactRow> impacts = {{0, 1000 * kMs, 0.0, 0.0}};
   const Evaluation ev = evaluate(impacts, {estimate(1, 900 * kMs, 0.0, 0.0, 1300 * kMs, 2)});

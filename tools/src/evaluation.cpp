@@ -23,6 +23,26 @@ double nees(const PredictionRow& p, const Eigen::Vector2d& truth) {
 double error_of(const PredictionRow& p, const Eigen::Vector2d& truth) {
   return (Eigen::Vector2d(p.x, p.y) - truth).norm();
 }
+
+// What the robot was sent for this throw: at each step (t_ns) before the impact, the estimate of
+// the throw's tracks with the most measurements, the rule rt::form_setpoint applies (ties: the
+// lower track id, the older trajectory). So a track that broke and restarted is scored by the estimates
+// of the track that carried on, not by its dead one's last.
+std::vector<PredictionRow> setpoint_stream(const std::map<int, std::vector<PredictionRow>>& tracks,
+                                           const std::vector<int>& ids, std::int64_t impact_ns) {
+  std::map<std::int64_t, PredictionRow> by_step;
+  for (int id : ids) {
+    for (const PredictionRow& p : tracks.at(id)) {
+      if (p.t_ns >= impact_ns) continue;
+      const auto [at, inserted] = by_step.try_emplace(p.t_ns, p);
+      if (!inserted && p.n_meas > at->second.n_meas) at->second = p;
+    }
+  }
+  std::vector<PredictionRow> out;
+  out.reserve(by_step.size());
+  for (const auto& [t_ns, p] : by_step) out.push_back(p);
+  return out;
+}
 }  // namespace
 
 Percentiles percentiles(std::vector<double> values) {
@@ -87,9 +107,7 @@ Evaluation evaluate(const std::vector<ImpactRow>& impacts, const std::vector<Pre
         ev.false_track_ids.push_back(id);
         ev.duplicate_track_ids.push_back(id);
       }
-      for (const PredictionRow& p : tracks[main]) {
-        if (p.t_ns < t.impact_ns) t.estimates.push_back(p);
-      }
+      t.estimates = setpoint_stream(tracks, it->second, t.impact_ns);
       if (!t.estimates.empty()) {
         t.track = main;
         const PredictionRow& first = t.estimates.front();
