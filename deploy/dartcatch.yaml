@@ -128,7 +128,7 @@ detector:
 tracker:
   priority: 70
   cpus: []
-  model: per-camera               # per-camera (Approach 2) | viewline-midpoint (Approach 1)
+  model: per-camera-swing         # per-camera-swing | per-camera (Approach 2) | viewline-midpoint (Approach 1) | per-camera-com
   max_gap_m: 0.02                 # viewlines further apart saw different things
   volume_min: [-1.5, -1.5, 0.02]  # working volume (m); triangulations outside are not darts
   volume_max: [1.5, 2, 3.5]
@@ -141,18 +141,40 @@ tracker:
   min_approach_speed: 0.5         # m/s toward the board for a hit prediction
   measurement_floor_m: 0.01       # sigma added to every triangulated position
   tip_lead_m: 0.14                # the tip leads the tracked flight by this much
-  # Per-camera model only (docs/estimator.md): its process noise and the floor each trajectory
-  # learns from its innovations (starting at measurement_floor_m).
+  # Per-camera models (docs/estimator.md): the per-camera model's process noise and the floor each
+  # trajectory learns from its innovations (starting at measurement_floor_m); per-camera-swing
+  # starts its trajectories with these too.
   view_accel_noise_q: 0.002       # white acceleration noise density, m^2/s^3
   floor_adapt_gain: 0.2           # weight of each view's innovation in the learnt floor
   floor_settle_steps: 3           # measurements before the floor is learnt
   floor_min_m: 0.0005             # the learnt floor stays within [min, max], m
   floor_max_m: 0.05
-  tip_wobble_ratio: 0.65          # tip swing per unit of flight swing (adds to the hit covariance)
-  # model per-camera-com only (docs/estimator.md section 10): the centre of mass is tracked with
-  # the dart's axis from the blobs' image axes.
+  tip_wobble_ratio: 0.65          # tip swing per unit of flight swing (the other way)
+  # model per-camera-swing only (docs/estimator.md section 11): the centre of mass is tracked and
+  # the flight's swing across its path is a damped oscillation in the state, one filter per
+  # frequency hypothesis.
+  swing_start_measurements: 3     # a trajectory is per-camera until it has this many
+  swing_start_velocity_sigma: 0.5 # and its velocity sigma (m/s per axis) is at most this
+  swing_hypotheses: 7             # frequencies spread evenly over [f_min, f_max]
+  swing_f_min_hz: 8
+  swing_f_max_hz: 20
+  swing_decay: 3.3                # the swing's decay rate, 1/s
+  swing_sigma_m: 0.01             # the swing's sigma per direction when the bank starts
+  swing_path_q: 0.00003           # the centre of mass' white acceleration noise, m^2/s^3
+  swing_noise_per_power: 0.0005   # the swing's noise = this x omega^3 x its learnt power
+  swing_power_gain: 0.2           # weight of each view in the learnt swing power
+  swing_q: 0.5                    # the swing's noise when swing_noise_per_power is 0, m^2/s^3
+  swing_floor_m: 0.002            # the learnt floor's start, m
+  swing_floor_gain: 0.1           # weight of each view's innovation in the learnt floor
+  swing_floor_min_m: 0.0001       # the learnt floor's lower bound (upper: floor_max_m)
+  swing_variance_prior_dof: 4     # pseudo dof shrinking the a-posteriori variance factor toward 1
+  swing_variance_factor_min: 0.1  # the factor scaling the hit covariance stays within [min, max]
+  swing_variance_factor_max: 10
+  # models per-camera-swing and per-camera-com: the dart's levers about its centre of mass.
   com_to_flight_m: 0.085          # the flight centre (what is detected) behind the centre of mass
   com_to_tip_m: 0.055             # the tip ahead of the centre of mass
+  # model per-camera-com only (docs/estimator.md section 10): the dart's axis from the blobs'
+  # image axes.
   axis_prior_rad: 0.1             # the axis' starting sigma about the flight direction (per axis)
   axis_prior_min_rad: 0.02        # the learnt wobble stays within [min, max], rad
   axis_prior_max_rad: 0.6

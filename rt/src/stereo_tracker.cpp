@@ -11,6 +11,7 @@ std::optional<MeasurementModel> parse_measurement_model(std::string_view name) {
   if (name == "viewline-midpoint") return MeasurementModel::viewline_midpoint;
   if (name == "per-camera") return MeasurementModel::per_camera;
   if (name == "per-camera-com") return MeasurementModel::per_camera_com;
+  if (name == "per-camera-swing") return MeasurementModel::per_camera_swing;
   return std::nullopt;
 }
 
@@ -18,6 +19,7 @@ std::string_view measurement_model_name(MeasurementModel model) {
   switch (model) {
     case MeasurementModel::per_camera: return "per-camera";
     case MeasurementModel::per_camera_com: return "per-camera-com";
+    case MeasurementModel::per_camera_swing: return "per-camera-swing";
     case MeasurementModel::viewline_midpoint: break;
   }
   return "viewline-midpoint";
@@ -27,6 +29,7 @@ namespace {
 TrackerConfig tracker_config_for(const StereoConfig& config) {
   TrackerConfig t = config.tracker;
   t.track_centre_of_mass = config.model == MeasurementModel::per_camera_com;
+  t.track_swing = config.model == MeasurementModel::per_camera_swing;
   return t;
 }
 }  // namespace

@@ -106,10 +106,12 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
     views.push_back(vs);
     seeds.push_back(ss);
   }
-  for (const bool centre_of_mass : {false, true}) {
+  enum class Model { per_camera, centre_of_mass, swing };
+  for (const Model model : {Model::per_camera, Model::centre_of_mass, Model::swing}) {
     TrackerConfig config;
     config.max_silence_ns = 1'000'000'000;
-    config.track_centre_of_mass = centre_of_mass;
+    config.track_centre_of_mass = model == Model::centre_of_mass;
+    config.track_swing = model == Model::swing;
     TrajectoryManager manager(config);
     long predictions = 0;
     const long before = test::allocation_count();
@@ -117,8 +119,8 @@ TEST(EstimatorAllocation, ProcessViewsAllocatesNothing) {
       predictions +=
           static_cast<long>(manager.process_views(static_cast<std::int64_t>(k) * kStepNs, views[k], seeds[k]).size());
     }
-    EXPECT_EQ(test::allocation_count() - before, 0) << "centre of mass " << centre_of_mass;
-    EXPECT_GT(predictions, 0) << "centre of mass " << centre_of_mass;
+    EXPECT_EQ(test::allocation_count() - before, 0) << "model " << static_cast<int>(model);
+    EXPECT_GT(predictions, 0) << "model " << static_cast<int>(model);
     EXPECT_GT(manager.measurements_ignored(), 0u);
     EXPECT_GT(manager.trajectories_started(), kMaxTrajectories);
   }

@@ -87,16 +87,21 @@ TEST(StereoTracker, ParsesAndNamesTheMeasurementModels) {
   EXPECT_EQ(measurement_model_name(MeasurementModel::per_camera), "per-camera");
   EXPECT_EQ(parse_measurement_model("per-camera-com"), MeasurementModel::per_camera_com);
   EXPECT_EQ(measurement_model_name(MeasurementModel::per_camera_com), "per-camera-com");
-  EXPECT_EQ(StereoConfig{}.model, MeasurementModel::per_camera);
+  EXPECT_EQ(parse_measurement_model("per-camera-swing"), MeasurementModel::per_camera_swing);
+  EXPECT_EQ(measurement_model_name(MeasurementModel::per_camera_swing), "per-camera-swing");
+  EXPECT_EQ(StereoConfig{}.model, MeasurementModel::per_camera_swing);
 }
 
 TEST(StereoTracker, BothModelsTrackACleanThrow) {
   const auto cams = rig();
   const Steps steps = make_steps(cams, 16);
-  for (const MeasurementModel model : {MeasurementModel::viewline_midpoint, MeasurementModel::per_camera}) {
+  for (const MeasurementModel model : {MeasurementModel::viewline_midpoint, MeasurementModel::per_camera,
+                                      MeasurementModel::per_camera_swing}) {
     StereoConfig config;
     config.model = model;
     config.tracker.tip_lead_m = 0.0;
+    config.tracker.com_to_tip_m = 0.0;
+    config.tracker.com_to_flight_m = 0.0;  // the synthetic dart is a point
     StereoTracker tracker({cams[0], cams[1]}, config);
     const RunResult r = run(tracker, steps, 2, [](int, int) { return false; });
     EXPECT_EQ(r.predictions, 15) << measurement_model_name(model);
@@ -196,6 +201,7 @@ TEST(StereoTracker, CentreOfMassModelTracksAWobblingDartBetterThanTheFlight) {
   for (const std::size_t n : {std::size_t{2}, std::size_t{3}}) {
     const std::vector<CameraModel> used(cams.begin(), cams.begin() + static_cast<std::ptrdiff_t>(n));
     StereoConfig flight_config, com_config;
+    flight_config.model = MeasurementModel::per_camera;
     com_config.model = MeasurementModel::per_camera_com;
     StereoTracker flight(used, flight_config), com(used, com_config);
     const RunResult rf = run(flight, steps, n, [](int, int) { return false; });

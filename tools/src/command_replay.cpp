@@ -38,6 +38,34 @@ int run_replay(Args args) {
   parser.option("floor-max", &config.stereo.tracker.floor_max_m, "per-camera model: largest learnt floor, m");
   parser.option("tip-wobble-ratio", &config.stereo.tracker.tip_wobble_ratio,
                 "per-camera model: the tip's swing per unit of the flight's (adds to the hit covariance)");
+  parser.option("swing-start", &config.stereo.tracker.swing_start_measurements,
+                "per-camera-swing model: measurements before a trajectory's swing bank takes over");
+  parser.option("swing-start-velocity-sigma", &config.stereo.tracker.swing_start_velocity_sigma,
+                "per-camera-swing model: velocity sigma (m/s per axis) below which the swing bank may take over");
+  parser.option("swing-hypotheses", &config.stereo.tracker.swing_hypotheses,
+                "per-camera-swing model: frequency hypotheses per trajectory");
+  parser.option("swing-f-min", &config.stereo.tracker.swing_f_min_hz, "per-camera-swing model: lowest swing frequency, Hz");
+  parser.option("swing-f-max", &config.stereo.tracker.swing_f_max_hz, "per-camera-swing model: highest swing frequency, Hz");
+  parser.option("swing-decay", &config.stereo.tracker.swing_decay, "per-camera-swing model: the swing's decay rate, 1/s");
+  parser.option("swing-q", &config.stereo.tracker.swing_q, "per-camera-swing model: the swing's white acceleration noise, m^2/s^3");
+  parser.option("swing-sigma", &config.stereo.tracker.swing_sigma_m, "per-camera-swing model: the swing's prior sigma, m");
+  parser.option("swing-path-q", &config.stereo.tracker.swing_path_q,
+                "per-camera-swing model: the path's white acceleration noise, m^2/s^3");
+  parser.option("swing-floor-gain", &config.stereo.tracker.swing_floor_gain,
+                "per-camera-swing model: gain of the learnt floor per view (0: fixed at swing-floor)");
+  parser.option("swing-floor-min", &config.stereo.tracker.swing_floor_min_m,
+                "per-camera-swing model: smallest learnt floor, m");
+  parser.option("swing-variance-factor-min", &config.stereo.tracker.swing_variance_factor_min,
+                "per-camera-swing model: smallest a-posteriori variance factor of the hit covariance");
+  parser.option("swing-variance-factor-max", &config.stereo.tracker.swing_variance_factor_max,
+                "per-camera-swing model: largest a-posteriori variance factor of the hit covariance");
+  parser.option("swing-variance-prior-dof", &config.stereo.tracker.swing_variance_prior_dof,
+                "per-camera-swing model: pseudo degrees of freedom shrinking the variance factor toward 1");
+  parser.option("swing-noise-per-power", &config.stereo.tracker.swing_noise_per_power,
+                "per-camera-swing model: the swing's noise per unit of its learnt power and omega^3 (0: swing-q)");
+  parser.option("swing-power-gain", &config.stereo.tracker.swing_power_gain,
+                "per-camera-swing model: gain of the learnt swing power per view");
+  parser.option("swing-floor", &config.stereo.tracker.swing_floor_m, "per-camera-swing model: measurement floor, m");
   parser.option("axis-prior", &config.stereo.tracker.axis_prior_rad,
                 "per-camera-com model: the axis' starting sigma about the flight direction, rad");
   parser.option("image-axis-sigma-min", &config.stereo.tracker.image_axis_sigma_min_rad,

@@ -604,6 +604,24 @@ void build_specs() {
   real("tracker.floor_min_m", FIELD(pipeline.stereo.tracker.floor_min_m), closed(0.0, 1.0));
   real("tracker.floor_max_m", FIELD(pipeline.stereo.tracker.floor_max_m), closed(0.0, 1.0));
   real("tracker.tip_wobble_ratio", FIELD(pipeline.stereo.tracker.tip_wobble_ratio), closed(0.0, 10.0));
+  integer("tracker.swing_start_measurements", FIELD(pipeline.stereo.tracker.swing_start_measurements), 3, 1000);
+  real("tracker.swing_start_velocity_sigma", FIELD(pipeline.stereo.tracker.swing_start_velocity_sigma), positive(1000.0));
+  integer("tracker.swing_hypotheses", FIELD(pipeline.stereo.tracker.swing_hypotheses), 1,
+          static_cast<int>(rt::kMaxSwingHypotheses));
+  real("tracker.swing_f_min_hz", FIELD(pipeline.stereo.tracker.swing_f_min_hz), positive(1000.0));
+  real("tracker.swing_f_max_hz", FIELD(pipeline.stereo.tracker.swing_f_max_hz), positive(1000.0));
+  real("tracker.swing_decay", FIELD(pipeline.stereo.tracker.swing_decay), closed(0.0, 1000.0));
+  real("tracker.swing_q", FIELD(pipeline.stereo.tracker.swing_q), closed(0.0, 1e6));
+  real("tracker.swing_sigma_m", FIELD(pipeline.stereo.tracker.swing_sigma_m), positive(1.0));
+  real("tracker.swing_floor_m", FIELD(pipeline.stereo.tracker.swing_floor_m), closed(0.0, 1.0));
+  real("tracker.swing_path_q", FIELD(pipeline.stereo.tracker.swing_path_q), closed(0.0, 1000.0));
+  real("tracker.swing_floor_gain", FIELD(pipeline.stereo.tracker.swing_floor_gain), closed(0.0, 1.0));
+  real("tracker.swing_floor_min_m", FIELD(pipeline.stereo.tracker.swing_floor_min_m), closed(0.0, 1.0));
+  real("tracker.swing_variance_prior_dof", FIELD(pipeline.stereo.tracker.swing_variance_prior_dof), closed(0.0, 1e6));
+  real("tracker.swing_variance_factor_min", FIELD(pipeline.stereo.tracker.swing_variance_factor_min), positive(1000.0));
+  real("tracker.swing_variance_factor_max", FIELD(pipeline.stereo.tracker.swing_variance_factor_max), positive(1000.0));
+  real("tracker.swing_noise_per_power", FIELD(pipeline.stereo.tracker.swing_noise_per_power), closed(0.0, 1e3));
+  real("tracker.swing_power_gain", FIELD(pipeline.stereo.tracker.swing_power_gain), closed(0.0, 1.0));
   real("tracker.com_to_flight_m", FIELD(pipeline.stereo.tracker.com_to_flight_m), closed(0.0, 1.0));
   real("tracker.com_to_tip_m", FIELD(pipeline.stereo.tracker.com_to_tip_m), closed(0.0, 1.0));
   real("tracker.axis_prior_rad", FIELD(pipeline.stereo.tracker.axis_prior_rad), positive(3.2));

@@ -229,6 +229,7 @@ void TrajectoryManager::start_tentative(std::int64_t step_ns, const Measurement3
   t.last_update_ns = step_ns;
   t.floor_var = 0.0;
   t.hit_extra_var = 0.0;
+  t.swing_started = false;
   ++started_;
 }
 
@@ -238,12 +239,18 @@ std::size_t TrajectoryManager::make_predictions(const std::array<bool, kMaxTraje
   for (std::size_t s = 0; s < count_; ++s) {
     const Trajectory& t = trajectories_[s];
     if (drop[s] || !updated[s] || !t.initialised) continue;
-    const auto hit = predict_hit(t.filter.state(), t.filter.covariance(), t.filter.time_ns(), t.filter.q(),
-                                 config_.min_approach_speed);
+    const auto hit = t.swing_started
+                         ? t.swing.predict_hit(config_.tip_wobble_ratio, config_.com_to_tip_m, config_.min_approach_speed)
+                         : predict_hit(t.filter.state(), t.filter.covariance(), t.filter.time_ns(), t.filter.q(),
+                                       config_.min_approach_speed);
     if (!hit) continue;
     TrackPrediction& out = predictions_[predictions++];
     out = {t.id, t.measurements, *hit};
     out.hit.covariance.diagonal().array() += t.hit_extra_var;
+    if (t.swing_started) {
+      out.hit.covariance *= variance_factor(t);
+      continue;  // the swing model's hit is the tip's already
+    }
     const double speed = hit->velocity.norm();
     // The tip leads the tracked point along its path (the flight by tip_lead_m; the centre of
     // mass by com_to_tip_m).

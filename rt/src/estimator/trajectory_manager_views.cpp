@@ -227,8 +227,8 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
   for (std::size_t s = 0; s < existing; ++s) {
     Trajectory& t = trajectories_[s];
     if (!t.initialised) continue;
-    if (config_.track_centre_of_mass) {
-      took[s] = update_centre_of_mass(t, views);
+    if (config_.track_centre_of_mass || t.swing_started) {
+      took[s] = t.swing_started ? update_swing(t, views) : update_centre_of_mass(t, views);
       if (took[s] != 0) {
         ++t.measurements;
         t.last_update_ns = step_ns;
@@ -251,6 +251,14 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
       ++t.measurements;
       t.last_update_ns = step_ns;
       taken |= took[s];
+      // Swing model: the swing is not observable from a trajectory's first few views, so it
+      // starts as the per-camera model and becomes a bank once it has enough measurements and
+      // its velocity is known well enough for the bank's linearisation (flight direction).
+      if (config_.track_swing && !t.swing_started && t.measurements >= config_.swing_start_measurements &&
+          t.filter.covariance().bottomRightCorner<3, 3>().trace() <=
+              3.0 * config_.swing_start_velocity_sigma * config_.swing_start_velocity_sigma) {
+        start_swing(t);
+      }
     }
   }
 
@@ -265,6 +273,7 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
     const SeedPoint& seed = seeds[static_cast<std::size_t>(best)];
     initialise_from_seed(t, seed, views);
     start_floor(config_.measurement_floor_m, config_.tip_wobble_ratio, t.floor_var, t.hit_extra_var);
+    t.swing_started = false;
     if (config_.track_centre_of_mass) {
       t.wobble_var = config_.axis_prior_rad * config_.axis_prior_rad;
       t.hit_extra_var = config_.com_to_tip_m * config_.com_to_tip_m * t.wobble_var;

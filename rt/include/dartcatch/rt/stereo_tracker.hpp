@@ -23,15 +23,17 @@ namespace dartcatch::rt {
 
 // per_camera_com: the per-camera constraints, tracking the centre of mass with the dart's axis
 // from the blobs' image axes (docs/estimator.md, section 10).
-enum class MeasurementModel { viewline_midpoint, per_camera, per_camera_com };
+// per_camera_swing: the per-camera constraints with the flight's swing as a damped-oscillation
+// state, one filter per frequency hypothesis (docs/estimator.md, section 11).
+enum class MeasurementModel { viewline_midpoint, per_camera, per_camera_com, per_camera_swing };
 
 std::optional<MeasurementModel> parse_measurement_model(std::string_view name);
 std::string_view measurement_model_name(MeasurementModel model);
-inline constexpr std::string_view kMeasurementModelChoices = "viewline-midpoint, per-camera, per-camera-com";
+inline constexpr std::string_view kMeasurementModelChoices = "viewline-midpoint, per-camera, per-camera-com, per-camera-swing";
 
 struct StereoConfig {
   // Per camera by default: better on every scene of docs/estimator.md, section 9.
-  MeasurementModel model = MeasurementModel::per_camera;
+  MeasurementModel model = MeasurementModel::per_camera_swing;
   double max_gap_m = 0.02;  // viewlines further apart than this saw different things
   // Working volume in front of the board; triangulations outside are not darts.
   Eigen::Vector3d volume_min{-1.5, -1.5, 0.02};

@@ -11,6 +11,7 @@
 
 #include "dartcatch/rt/estimator/ballistic_filter.hpp"
 #include "dartcatch/rt/estimator/hit_predictor.hpp"
+#include "dartcatch/rt/estimator/swing_filter.hpp"
 #include "dartcatch/rt/estimator/view_measurement.hpp"
 
 namespace dartcatch::rt {
@@ -71,6 +72,42 @@ struct TrackerConfig {
   // axis' posterior mean square deviation), starting at axis_prior_rad, at least
   // axis_prior_min_rad. Set by StereoTracker from its model.
   bool track_centre_of_mass = false;
+  // Swing model (tracker.model: per-camera-swing; docs/estimator.md section 11): the state is
+  // the centre of mass; each view sees the flight centre com_to_flight_m behind it along the
+  // flight direction, displaced by the swing across the path, a damped oscillation in the state
+  // (swing_filter.hpp); the hit is the tip's, com_to_tip_m ahead (earlier by that / speed), with
+  // swing_hypotheses frequencies over [swing_f_min_hz, swing_f_max_hz] weighed by their
+  // innovations, decay swing_decay (1/s) and prior sigma swing_sigma_m; the path's white
+  // acceleration noise is swing_path_q. The swing's own noise is swing_noise_per_power · ω³ ·
+  // the trajectory's learnt swing power (an exponential average, gain swing_power_gain per view,
+  // of the best hypothesis' swing mean square): a steady dart's model gets little slack, a
+  // wobbling one's more; with swing_noise_per_power 0 it is swing_q. What the model leaves
+  // unexplained is learnt as the floor (start swing_floor_m, gain swing_floor_gain, at least
+  // swing_floor_min_m, at most floor_max_m, after floor_settle_steps). The tip swings by
+  // tip_wobble_ratio of the flight's swing, the other way.
+  bool track_swing = false;
+  int swing_start_measurements = 3;  // a trajectory is per-camera until it has this many (>= 3)
+  double swing_start_velocity_sigma = 0.5;  // m/s per axis, and its velocity is known this well
+  int swing_hypotheses = 7;
+  double swing_f_min_hz = 8.0;
+  double swing_f_max_hz = 20.0;
+  double swing_decay = 3.3;
+  double swing_sigma_m = 0.01;
+  double swing_path_q = 0.00003;
+  double swing_noise_per_power = 0.0005;
+  double swing_power_gain = 0.2;
+  double swing_q = 0.5;
+  double swing_floor_m = 0.002;
+  double swing_floor_gain = 0.1;
+  double swing_floor_min_m = 0.0001;
+  // The hit covariance is scaled by the trajectory's a-posteriori variance factor: its views'
+  // mean normalised innovation squared per degree of freedom (1 if the noise model is right),
+  // shrunk toward 1 by swing_variance_prior_dof pseudo degrees of freedom and kept within
+  // [swing_variance_factor_min, _max]. It corrects a noise model that is too cautious for a
+  // steady dart or too bold for a wobbling one.
+  double swing_variance_prior_dof = 4.0;
+  double swing_variance_factor_min = 0.1;
+  double swing_variance_factor_max = 10.0;
   double com_to_flight_m = 0.085;
   double com_to_tip_m = 0.055;
   double axis_prior_rad = 0.1;
@@ -139,6 +176,11 @@ class TrajectoryManager {
     double floor_var = 0.0;  // per-camera model: the learnt floor, m²
     double hit_extra_var = 0.0;  // per-camera model: the tip's swing, added to the hit covariance
     double wobble_var = 0.0;     // centre-of-mass model: the axis' mean square deviation per axis, rad²
+    SwingBank swing{};           // swing model: the frequency hypotheses
+    bool swing_started = false;  // swing model: the bank has taken over from the per-camera start
+    double swing_power = 0.0;    // swing model: the learnt swing mean square per direction, m²
+    double nis_sum = 0.0;        // swing model: normalised innovations squared since the floor settled
+    int nis_dof = 0;             // and their degrees of freedom (2 per view)
   };
 
   // One step's bookkeeping per slot: the index of the measurement the slot took, or -1.
@@ -160,6 +202,13 @@ class TrajectoryManager {
   // Centre-of-mass model: one view per camera (gated at the flight centre the prior axis puts
   // it), the step's axis from their image axes, then the updates; returns the views taken.
   std::uint32_t update_centre_of_mass(Trajectory& t, std::span<const ViewMeasurement> views) const;
+  // Swing model: one view per camera (gated by the best hypothesis), each updating every
+  // hypothesis at its own time; returns the views taken. start_swing: the bank from a start.
+  std::uint32_t update_swing(Trajectory& t, std::span<const ViewMeasurement> views) const;
+  void start_swing(Trajectory& t) const;
+  // Swing model: the a-posteriori variance factor of a trajectory's views (mean NIS per degree
+  // of freedom), which scales its hit covariance; 1 until it has swing_variance_min_dof.
+  double variance_factor(const Trajectory& t) const;
   // Centre-of-mass model: a start at the flight centre moved to the centre of mass.
   void move_start_to_centre_of_mass(Trajectory& t) const;
   // Starts a tentative trajectory at a point nobody took (both models).
