@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
+#include "view_groups.hpp"
 
 namespace dartcatch::rt {
 
@@ -62,20 +63,11 @@ double TrajectoryManager::variance_factor(const Trajectory& t) const {
 std::uint32_t TrajectoryManager::update_swing(Trajectory& t, std::span<const ViewMeasurement> views) const {
   std::uint32_t took = 0;
   for (std::size_t begin = 0; begin < views.size();) {
-    std::size_t end = begin + 1;
-    while (end < views.size() && views[end].camera == views[begin].camera) ++end;
-    int best = -1;
-    double best_d2 = config_.view_gate_chi2;
-    for (std::size_t i = begin; i < end; ++i) {
-      const ViewMeasurement& m = views[i];
-      const Eigen::Vector3d p = t.filter.state().head<3>();
+    const std::size_t end = camera_group_end(views, begin);
+    const int best = nearest_in_group(views, begin, end, config_.view_gate_chi2, [&](const ViewMeasurement& m) {
       t.swing.predict_to(m.t_ns);  // a camera's views share their time: predicted once
-      const double d2 = t.swing.mahalanobis2(m.h, m.b, view_noise(m, p, std::sqrt(t.floor_var)));
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = static_cast<int>(i);
-      }
-    }
+      return t.swing.mahalanobis2(m.h, m.b, view_noise(m, t.filter.state().head<3>(), std::sqrt(t.floor_var)));
+    });
     if (best >= 0) {
       const ViewMeasurement& m = views[static_cast<std::size_t>(best)];
       const Eigen::Vector3d p = t.filter.state().head<3>();

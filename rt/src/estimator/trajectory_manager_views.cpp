@@ -7,6 +7,7 @@
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
 #include "dartcatch/rt/estimator/view_initialiser.hpp"
+#include "view_groups.hpp"
 
 namespace dartcatch::rt {
 
@@ -74,24 +75,16 @@ std::uint32_t TrajectoryManager::update_centre_of_mass(Trajectory& t, std::span<
   std::array<int, kMaxStepViews> chosen{};
   std::size_t n_chosen = 0;
   for (std::size_t begin = 0; begin < views.size();) {
-    std::size_t end = begin + 1;
-    while (end < views.size() && views[end].camera == views[begin].camera) ++end;
-    int best = -1;
-    double best_d2 = config_.view_gate_chi2;
-    for (std::size_t i = begin; i < end; ++i) {
-      const ViewMeasurement& m = views[i];
+    const std::size_t end = camera_group_end(views, begin);
+    const int best = nearest_in_group(views, begin, end, config_.view_gate_chi2, [&](const ViewMeasurement& m) {
       BallisticFilter predicted = t.filter;
       predicted.predict_to(m.t_ns);
       const Eigen::Vector3d d = direction_of(predicted);
       const Eigen::Vector3d flight = predicted.state().head<3>() - lever * d;
       const Eigen::Matrix3d spread = prior_var * (Eigen::Matrix3d::Identity() - d * d.transpose());
       const Eigen::Matrix2d noise = view_noise(m, flight, floor_m) + lever * lever * m.h * spread * m.h.transpose();
-      const double d2 = predicted.mahalanobis2(m.h, m.b - lever * (m.h * d), noise);
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = static_cast<int>(i);
-      }
-    }
+      return predicted.mahalanobis2(m.h, m.b - lever * (m.h * d), noise);
+    });
     if (best >= 0 && n_chosen < chosen.size()) chosen[n_chosen++] = best;
     begin = end;
   }
@@ -237,8 +230,7 @@ std::span<const TrackPrediction> TrajectoryManager::process_views(std::int64_t s
       continue;
     }
     for (std::size_t begin = 0; begin < n_views;) {
-      std::size_t end = begin + 1;
-      while (end < n_views && views[end].camera == views[begin].camera) ++end;
+      const std::size_t end = camera_group_end(views, begin);
       const int local = nearest_view_in_gate(t.filter, std::sqrt(t.floor_var), views.subspan(begin, end - begin));
       if (local >= 0) {
         const int index = static_cast<int>(begin) + local;
