@@ -53,11 +53,11 @@ TEST_F(Pipeline, FriendlySceneMeetsTheAccuracyGoals) {
   std::printf("%s", tools::format_evaluation_table(ev).c_str());
   const tools::EvaluationSummary& s = ev.summary;
   EXPECT_EQ(s.tracked, 50);
-  EXPECT_LE(s.last_error_cm.median, 1.0);
+  EXPECT_LE(s.last_error_cm.median, 0.7);  // issue 10's goal for steady throws
   EXPECT_LE(s.last_error_cm.p90, 2.0);
   EXPECT_GE(s.first_lead_ms.median, 150.0);
-  // The default (per-camera) model's reported uncertainty is honest (issue 10): mean NEES of
-  // the last estimate near 2, and not the 100 % inside the 1σ ellipse of an inflated one.
+  // The default (per-camera-swing) model's reported uncertainty is honest (issue 10): mean NEES
+  // of the last estimate near 2, and not the 100 % inside the 1σ ellipse of an inflated one.
   EXPECT_GE(s.mean_last_nees, 1.5);
   EXPECT_LE(s.mean_last_nees, 2.5);
   EXPECT_GE(s.inside_1sigma, 0.30);
