@@ -2,12 +2,14 @@
 // per-camera plane constraints of section 8, but each trajectory is a bank of filters whose
 // state holds the flight's swing as a damped oscillation (swing_filter.hpp). docs/estimator.md,
 // section 11.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
+#include "learnt_variance.hpp"
 #include "view_groups.hpp"
 
 namespace dartcatch::rt {
@@ -76,19 +78,17 @@ std::uint32_t TrajectoryManager::update_swing(Trajectory& t, std::span<const Vie
       t.swing.predict_to(m.t_ns);
       const SwingFilter& predicted = t.swing.best();
       const Eigen::Vector2d r = predicted.innovation(m.h, m.b);
-      const double sample = (r.squaredNorm() - (predicted.predicted_covariance(m.h) + view_noise(m, p, 0.0)).trace()) /
-                            (m.h * m.h.transpose()).trace();
+      const Eigen::Matrix2d hph = predicted.predicted_covariance(m.h);
+      const double sample = floor_sample(r, hph + view_noise(m, p, 0.0), m.h);
       const Eigen::Matrix2d noise = view_noise(m, p, std::sqrt(t.floor_var));
       if (t.measurements >= config_.floor_settle_steps) {
-        t.nis_sum += predicted.mahalanobis2(m.h, m.b, noise);
+        t.nis_sum += r.dot((hph + noise).ldlt().solve(r));  // the innovation's NIS
         t.nis_dof += 2;
       }
       t.swing.update(m.h, m.b, noise);
       if (t.measurements >= config_.floor_settle_steps && config_.swing_floor_gain > 0.0) {
-        const double g = config_.swing_floor_gain;
-        const double lo = config_.swing_floor_min_m * config_.swing_floor_min_m;
-        const double hi = config_.floor_max_m * config_.floor_max_m;
-        t.floor_var = std::clamp((1.0 - g) * t.floor_var + g * sample, lo, hi);
+        t.floor_var = learnt_variance(t.floor_var, sample, config_.swing_floor_gain, config_.swing_floor_min_m,
+                                      config_.floor_max_m);
       }
       t.filter = summary_of(t.swing, config_.swing_path_q);
       if (config_.swing_noise_per_power > 0.0) {

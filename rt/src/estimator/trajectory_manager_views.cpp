@@ -7,6 +7,7 @@
 
 #include "dartcatch/rt/estimator/trajectory_manager.hpp"
 #include "dartcatch/rt/estimator/view_initialiser.hpp"
+#include "learnt_variance.hpp"
 #include "view_groups.hpp"
 
 namespace dartcatch::rt {
@@ -40,18 +41,14 @@ int TrajectoryManager::nearest_view_in_gate(const BallisticFilter& filter, doubl
 void TrajectoryManager::update_with_view(Trajectory& t, const ViewMeasurement& m) const {
   t.filter.predict_to(m.t_ns);
   const Eigen::Vector3d p = t.filter.state().head<3>();
-  // Covariance matching: E[r rᵀ] = h P hᵀ + pixel noise + floor²·h hᵀ for the innovation r, so
-  // (|r|² − tr(h P hᵀ + pixel noise)) / tr(h hᵀ) is an unbiased sample of floor².
+  // Covariance matching on the innovation r: E[r rᵀ] = h P hᵀ + pixel noise + floor²·h hᵀ.
   const Eigen::Vector2d r = view_residual(m, p);
   const Eigen::Matrix2d predicted = m.h * t.filter.covariance().topLeftCorner<3, 3>() * m.h.transpose() +
                                     view_noise(m, p, 0.0);
-  const double sample = (r.squaredNorm() - predicted.trace()) / (m.h * m.h.transpose()).trace();
+  const double sample = floor_sample(r, predicted, m.h);
   t.filter.update(m.h, m.b, view_noise(m, p, std::sqrt(t.floor_var)));
   if (t.measurements < config_.floor_settle_steps) return;
-  const double g = config_.floor_adapt_gain;
-  const double lo = config_.floor_min_m * config_.floor_min_m;
-  const double hi = config_.floor_max_m * config_.floor_max_m;
-  t.floor_var = std::clamp((1.0 - g) * t.floor_var + g * sample, lo, hi);
+  t.floor_var = learnt_variance(t.floor_var, sample, config_.floor_adapt_gain, config_.floor_min_m, config_.floor_max_m);
   t.hit_extra_var = config_.tip_wobble_ratio * config_.tip_wobble_ratio * t.floor_var;
 }
 
@@ -120,14 +117,11 @@ std::uint32_t TrajectoryManager::update_centre_of_mass(Trajectory& t, std::span<
     const Eigen::Vector2d r = m.h * com + b;
     const Eigen::Matrix2d predicted = m.h * t.filter.covariance().topLeftCorner<3, 3>() * m.h.transpose() +
                                       view_noise(m, flight, 0.0) + axis_noise;
-    const double sample = (r.squaredNorm() - predicted.trace()) / (m.h * m.h.transpose()).trace();
+    const double sample = floor_sample(r, predicted, m.h);
     t.filter.update(m.h, b, view_noise(m, flight, floor_m) + axis_noise);
     took |= bit(chosen[k]);
     if (t.measurements < config_.floor_settle_steps) continue;
-    const double g = config_.floor_adapt_gain;
-    const double lo = config_.floor_min_m * config_.floor_min_m;
-    const double hi = config_.floor_max_m * config_.floor_max_m;
-    t.floor_var = std::clamp((1.0 - g) * t.floor_var + g * sample, lo, hi);
+    t.floor_var = learnt_variance(t.floor_var, sample, config_.floor_adapt_gain, config_.floor_min_m, config_.floor_max_m);
   }
 
   // 4. The wobble: the posterior mean square of the axis' deviation from the flight direction
@@ -135,10 +129,8 @@ std::uint32_t TrajectoryManager::update_centre_of_mass(Trajectory& t, std::span<
   if (n_axis > 0) {
     const Eigen::Vector3d deviation = axis - axis.dot(d) * d;
     const double sample = 0.5 * (deviation.squaredNorm() + axis_cov.trace());
-    const double g = config_.wobble_adapt_gain;
-    const double lo = config_.axis_prior_min_rad * config_.axis_prior_min_rad;
-    const double hi = config_.axis_prior_max_rad * config_.axis_prior_max_rad;
-    t.wobble_var = std::clamp((1.0 - g) * t.wobble_var + g * sample, lo, hi);
+    t.wobble_var = learnt_variance(t.wobble_var, sample, config_.wobble_adapt_gain, config_.axis_prior_min_rad,
+                                   config_.axis_prior_max_rad);
   }
   // The tip, com_to_tip_m ahead of the centre of mass, swings about its path by that lever times
   // the axis' deviation at impact: averaged out, with the learnt wobble as its variance.
