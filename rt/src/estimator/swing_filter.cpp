@@ -53,15 +53,6 @@ SwingFilter::SwingFilter(const State10& x, const Cov10& p, std::int64_t t_ns, co
 
 Eigen::Vector3d SwingFilter::swing() const { return x_[kS1] * basis_.e1 + x_[kS2] * basis_.e2; }
 
-Eigen::Matrix<double, 10, 10> SwingFilter::transition(double h) const {
-  Eigen::Matrix<double, 10, 10> phi = Eigen::Matrix<double, 10, 10>::Zero();
-  phi.topLeftCorner<6, 6>() = transition_matrix(h);
-  const Eigen::Matrix2d swing = swing_transition(model_.omega, model_.decay, h);
-  phi.block<2, 2>(kS1, kS1) = swing;
-  phi.block<2, 2>(kS2, kS2) = swing;
-  return phi;
-}
-
 Cov10 SwingFilter::noise(double h) const {
   Cov10 q = Cov10::Zero();
   q.topLeftCorner<6, 6>() = process_noise(h, model_.q_path);
@@ -81,7 +72,7 @@ void SwingFilter::predict_to(std::int64_t t_ns) {
   if (t_ns == t_ns_) return;
   const double h = seconds_between(t_ns_, t_ns);
   // Φ = diag([[I, hI], [0, I]], S, S): applied block by block, O(n²) instead of a dense Φ P Φᵀ
-  // (this runs per hypothesis and view on the tracker thread). `transition` is the dense Φ.
+  // (this runs per hypothesis and view on the tracker thread).
   const Eigen::Matrix2d s = swing_transition(model_.omega, model_.decay, h);
   apply_transition_rows(x_, h, s);
   x_.head<6>() += gravity_input(h);

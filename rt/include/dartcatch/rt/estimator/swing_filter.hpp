@@ -83,7 +83,6 @@ class SwingFilter {
  private:
   Eigen::Matrix<double, 2, 10> observation(const Eigen::Matrix<double, 2, 3>& h) const;
   void relinearise();
-  Eigen::Matrix<double, 10, 10> transition(double h) const;
   Cov10 noise(double h) const;
 
   State10 x_ = State10::Zero();
