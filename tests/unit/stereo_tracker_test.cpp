@@ -32,19 +32,24 @@ struct Steps {
   std::vector<std::vector<std::vector<Candidate>>> candidates;  // [step][camera]
 };
 
+// A clean detection at a pixel (0.2 px sigma).
+Candidate candidate_at(const Eigen::Vector2d& pixel) {
+  Candidate cand;
+  cand.x = pixel.x();
+  cand.y = pixel.y();
+  cand.score = 20;
+  cand.pixels = 30;
+  cand.cov_xx = cand.cov_yy = 0.04;
+  return cand;
+}
+
 Steps make_steps(const std::vector<CameraModel>& cams, int steps) {
   Steps out;
   for (int k = 0; k < steps; ++k) {
     std::vector<std::vector<Candidate>> per_camera;
     for (std::size_t c = 0; c < cams.size(); ++c) {
       const auto pixel = cams[c].project(dart_at(static_cast<double>(exposure_ns(k, static_cast<int>(c))) * 1e-9));
-      Candidate cand;
-      cand.x = pixel->x();
-      cand.y = pixel->y();
-      cand.score = 20;
-      cand.pixels = 30;
-      cand.cov_xx = cand.cov_yy = 0.04;
-      per_camera.push_back({cand});
+      per_camera.push_back({candidate_at(*pixel)});
     }
     out.candidates.push_back(per_camera);
   }
@@ -168,12 +173,7 @@ Steps make_wobbling_steps(const std::vector<CameraModel>& cams, int steps) {
       const Eigen::Vector3d flight = dart_at(s) - 0.085 * axis;
       const auto pixel = cams[c].project(flight);
       const Eigen::Vector2d along = *cams[c].project(flight + 1e-5 * axis) - *cams[c].project(flight - 1e-5 * axis);
-      Candidate cand;
-      cand.x = pixel->x();
-      cand.y = pixel->y();
-      cand.score = 20;
-      cand.pixels = 30;
-      cand.cov_xx = cand.cov_yy = 0.04;
+      Candidate cand = candidate_at(*pixel);
       cand.axis_angle = std::atan2(along.y(), along.x());
       cand.axis_sigma = 0.02;
       per_camera.push_back({cand});
